@@ -36,8 +36,8 @@ Q_GOAL = np.array([1.5, -1.0, -0.15, 1.0, 0.5])
 def worker(model: str, scheme: str, n: int, reps: int, sets: list[str], plain: bool) -> dict:
     """One case in this process: a cold solve, then ``reps`` warm ones."""
     from planner.collocation import solve
+    from planner.io import load_robot
     from planner.problem import CollocationOptions, JointTarget, Problem
-    from planner.robot import load_robot
 
     robot = load_robot(ROOT / "models" / f"{model}.yaml")
     if plain:
@@ -84,9 +84,9 @@ def run(model, scheme, n, reps=3, sets=(), plain=False, env=None) -> dict:
 
 
 def toppra_baseline(model: str) -> tuple[float, float]:
+    from planner.io import load_robot
     from planner.limits import Limits
     from planner.retime import straight_line
-    from planner.robot import load_robot
 
     robot = load_robot(ROOT / "models" / f"{model}.yaml")
     straight_line(robot, Q_START, Q_GOAL, Limits.from_model(robot.model))  # warm up

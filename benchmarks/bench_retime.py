@@ -22,6 +22,7 @@ import toppra.algorithm
 import toppra.constraint as tc
 from results import machine, write_section
 
+from planner.io import load_robot
 from planner.limits import Limits
 from planner.pinocchio_model import to_pinocchio
 from planner.problem import RetimeOptions
@@ -30,7 +31,6 @@ from planner.retime.coefficients import build_rows, compute_coefficients
 from planner.retime.path import build_path, make_gridpoints
 from planner.retime.profile import compose_trajectory, run_toppra
 from planner.retime.timing import dense_usage
-from planner.robot import load_robot
 
 ROOT = Path(__file__).resolve().parents[1]
 Q_START = np.zeros(5)

@@ -9,9 +9,10 @@ Typical use::
 """
 
 from planner.errors import InputError, NoSolutionError, PlannerError
-from planner.export import read_trajectory_json, write_outputs
+from planner.export import write_outputs
+from planner.io import load_model, load_robot, load_scenario, read_trajectory_json
 from planner.limits import Limits
-from planner.model import Joint, JointLimits, Payload, RobotModel, load_model
+from planner.model import Joint, JointLimits, Payload, RobotModel
 from planner.planning import plan
 from planner.problem import (
     CollocationOptions,
@@ -22,8 +23,7 @@ from planner.problem import (
     ToolTarget,
 )
 from planner.result import PlanResult
-from planner.robot import Robot, load_robot
-from planner.scenario import load_scenario
+from planner.robot import Robot
 from planner.trajectory import LimitUsage, Samples, Trajectory
 
 __version__ = "0.1.0"

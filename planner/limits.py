@@ -1,4 +1,4 @@
-"""Joint limits in force for one problem: the model's limits times the scenario's scales."""
+"""Joint limits in force for one problem: the model's limits times the problem's scales."""
 
 from __future__ import annotations
 
@@ -7,8 +7,24 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.model import RobotModel
+from planner.options import option
 
 KINDS = ("position", "velocity", "acceleration", "effort")
+
+
+@dataclass(frozen=True)
+class LimitScales:
+    """Fractions of the model's limits that a problem plans under, each in (0, 1].
+
+    Attributes:
+        velocity_scale, acceleration_scale, effort_scale: factors on the model's
+            velocity, acceleration and effort limits.
+    """
+
+    velocity_scale: float = option(1.0, key="limits.velocity_scale", positive=True, high=1.0)
+    acceleration_scale: float = option(1.0, key="limits.acceleration_scale", positive=True,
+                                       high=1.0)
+    effort_scale: float = option(1.0, key="limits.effort_scale", positive=True, high=1.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -20,6 +36,8 @@ class Limits:
         velocity: |qd| bounds [rad/s or m/s].
         acceleration: |qdd| bounds [rad/s^2 or m/s^2], +inf where there is none.
         effort: |tau| bounds [N m or N].
+        scales: the scales these bounds were derived with from a model's limits
+            (:meth:`from_model`), or None for bounds given directly.
     """
 
     lower: np.ndarray
@@ -27,34 +45,75 @@ class Limits:
     velocity: np.ndarray
     acceleration: np.ndarray
     effort: np.ndarray
+    scales: LimitScales | None = None
 
     @classmethod
     def from_model(
         cls,
         model: RobotModel,
+        scales: LimitScales | None = None,
         *,
-        velocity_scale: float = 1.0,
-        acceleration_scale: float = 1.0,
-        effort_scale: float = 1.0,
+        velocity_scale: float | None = None,
+        acceleration_scale: float | None = None,
+        effort_scale: float | None = None,
     ) -> Limits:
-        """The model's limits, velocity, acceleration and effort scaled by the factors."""
+        """The model's limits, velocity, acceleration and effort scaled by ``scales``
+        (or by the keyword factors, each 1 when not given)."""
+        if scales is None:
+            given = {"velocity_scale": velocity_scale, "acceleration_scale": acceleration_scale,
+                     "effort_scale": effort_scale}
+            scales = LimitScales(**{k: v for k, v in given.items() if v is not None})
         return cls(
             lower=model.lower(),
             upper=model.upper(),
-            velocity=model.velocity_limits() * velocity_scale,
-            acceleration=model.acceleration_limits() * acceleration_scale,
-            effort=model.effort_limits() * effort_scale,
+            velocity=model.velocity_limits() * scales.velocity_scale,
+            acceleration=model.acceleration_limits() * scales.acceleration_scale,
+            effort=model.effort_limits() * scales.effort_scale,
+            scales=scales,
         )
 
     @property
     def n(self) -> int:
         return int(self.lower.shape[0])
 
-    def scaled(self, factor: float) -> Limits:
-        """Velocity, acceleration and effort bounds multiplied by ``factor`` (a margin)."""
-        return Limits(self.lower, self.upper, self.velocity * factor,
-                      self.acceleration * factor, self.effort * factor)
-
     def contains(self, q: np.ndarray, tol: float = 0.0) -> np.ndarray:
         """Per joint: is q (shape (n,)) within [lower - tol, upper + tol]?"""
         return (q >= self.lower - tol) & (q <= self.upper + tol)
+
+    def per_joint(self, joint_names: tuple[str, ...]) -> dict[str, dict[str, float]]:
+        """{joint: {'lower', 'upper', 'velocity', 'acceleration', 'effort'}} [SI units];
+        an acceleration without a bound is +inf."""
+        return {name: {"lower": float(self.lower[j]), "upper": float(self.upper[j]),
+                       "velocity": float(self.velocity[j]),
+                       "acceleration": float(self.acceleration[j]),
+                       "effort": float(self.effort[j])}
+                for j, name in enumerate(joint_names)}
+
+
+def position_violation(q: np.ndarray, model: RobotModel, limits: Limits) -> tuple[int, str] | None:
+    """The first joint whose position ``q[j]`` (shape (n,)) leaves its range, as
+    (j, a sentence naming the joint, the value and the range), or None.
+
+    Positions within 1e-9 of the range's width (at least 1e-9) past a bound count as
+    inside: they are the bound written with rounding.
+    """
+    tol = 1e-9 * np.maximum(1.0, np.abs(limits.upper - limits.lower))
+    for j, joint in enumerate(model.joints):
+        lo, hi = limits.lower[j], limits.upper[j]
+        if not lo - tol[j] <= q[j] <= hi + tol[j]:
+            unit = "rad" if joint.is_revolute else "m"
+            return j, (f"joint {joint.name} = {q[j]:g} {unit} is outside its range "
+                       f"[{lo:g}, {hi:g}] {unit}")
+    return None
+
+
+def velocity_violation(qd: np.ndarray, model: RobotModel, limits: Limits
+                       ) -> tuple[int, str] | None:
+    """The first joint whose velocity ``qd[j]`` (shape (n,)) exceeds its limit in force
+    (to 1e-9 relative), as (j, a sentence), or None."""
+    for j, joint in enumerate(model.joints):
+        if abs(qd[j]) > limits.velocity[j] * (1 + 1e-9):
+            unit = "rad/s" if joint.is_revolute else "m/s"
+            return j, (f"joint {joint.name} velocity {qd[j]:g} {unit} exceeds its limit "
+                       f"{limits.velocity[j]:g} {unit} (after velocity_scale)")
+    return None

@@ -5,19 +5,14 @@ in standard (distal) Denavit-Hartenberg convention,
 ``parent_T_child = Rz(theta + q) Tz(d) Tx(a) Rx(alpha)`` for a revolute joint and
 ``Rz(theta) Tz(d + q) Tx(a) Rx(alpha)`` for a prismatic one. Link ``i`` carries frame
 ``i`` at its distal end; its centre of mass and inertia are given in that frame. See
-``docs/model-format.md`` for every key.
+``docs/model-format.md`` for every key; :func:`planner.io.load_model` reads one.
 """
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
-
-from planner.errors import InputError
-from planner.yamlio import Reader, load_yaml
 
 JOINT_TYPES = ("revolute", "prismatic")
 AXES = ("x", "y", "z", "-x", "-y", "-z")
@@ -179,151 +174,11 @@ def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
     ])
 
 
-# -- loading ---------------------------------------------------------------------------
+def __getattr__(name: str):
+    """``planner.model.load_model``, kept for older scripts: the reader lives in
+    :mod:`planner.io` (this module, part of the core, does not import it up front)."""
+    if name == "load_model":
+        from planner.io.model_file import load_model
 
-_TOP_KEYS = ("name", "description", "convention", "gravity", "tool", "payload", "joints")
-_JOINT_KEYS = ("name", "type", "dh", "limits", "link", "friction", "armature")
-
-
-def load_model(path: str | Path) -> RobotModel:
-    """Read and validate a model file.
-
-    Args:
-        path: the YAML model file.
-
-    Returns:
-        The validated model.
-
-    Raises:
-        InputError: the file is missing, is not YAML, or breaks a rule; the message
-            names the file, the line and the key.
-    """
-    path = Path(path)
-    data = load_yaml(path)
-    file = str(path)
-    root = Reader(data, file)
-    if isinstance(data, dict) and "robot" in data and "joints" not in data:
-        raise InputError("is a scenario file, not a robot model (a model lists 'joints')",
-                         file=file)
-    root.check_keys(_TOP_KEYS)
-    name = root.text("name")
-    if not name.strip():
-        root.error("must not be empty", "name")
-    description = root.text("description", "")
-    convention = root.text("convention", "standard_dh", choices=("standard_dh",))
-    del convention  # only standard DH is implemented
-    gravity = root.vector("gravity", 3, (0.0, 0.0, -9.81))
-
-    tool_offset = np.eye(4)
-    tool_axis = "z"
-    tool = root.sub("tool", None)
-    if tool is not None:
-        tool.check_keys(("position", "rpy", "approach_axis"))
-        tool_offset[:3, 3] = tool.vector("position", 3, (0.0, 0.0, 0.0))
-        tool_offset[:3, :3] = rpy_matrix(*tool.vector("rpy", 3, (0.0, 0.0, 0.0), angle=True))
-        tool_axis = tool.text("approach_axis", "z", choices=AXES)
-
-    payload = Payload()
-    pay = root.sub("payload", None)
-    if pay is not None:
-        pay.check_keys(("mass", "position"))
-        payload = Payload(
-            mass=pay.number("mass", 0.0, nonnegative=True),
-            position=pay.vector("position", 3, (0.0, 0.0, 0.0)),
-        )
-
-    items = root.items("joints")
-    if not items:
-        root.error("must list at least one joint", "joints")
-    joints = []
-    for i, item in enumerate(items):
-        joints.append(_read_joint(root.item_reader("joints", i, item)))
-    names = [j.name for j in joints]
-    for i, nm in enumerate(names):
-        if names.index(nm) != i:
-            r = root.item_reader("joints", i, items[i])
-            r.error(f"joint name '{nm}' is used twice", "name")
-
-    return RobotModel(
-        name=name,
-        joints=tuple(joints),
-        gravity=gravity,
-        tool_offset=tuple(tuple(float(x) for x in row) for row in tool_offset),
-        tool_axis=tool_axis,
-        payload=payload,
-        source=file,
-        file_hash=hashlib.sha256(path.read_bytes()).hexdigest(),
-        description=description,
-    )
-
-
-def _read_joint(r: Reader) -> Joint:
-    r.check_keys(_JOINT_KEYS)
-    name = r.text("name")
-    if not name.strip() or any(c in name for c in ", \t\n\"'"):
-        r.error("must be a non-empty name without spaces, commas or quotes", "name")
-    jtype = r.text("type", choices=JOINT_TYPES)
-
-    dh = r.sub("dh")
-    dh.check_keys(("a", "alpha", "d", "theta"))
-    a = dh.number("a", 0.0)
-    alpha = dh.number("alpha", 0.0, angle=True)
-    d = dh.number("d", 0.0)
-    theta = dh.number("theta", 0.0, angle=True)
-
-    lim = r.sub("limits")
-    lim.check_keys(("position", "velocity", "acceleration", "effort"))
-    pos = lim.vector("position", 2, angle=jtype == "revolute")
-    if pos[0] > pos[1]:
-        lim.error(f"lower bound {pos[0]:g} is above upper bound {pos[1]:g}", "position")
-    if pos[0] == pos[1]:
-        lim.error(f"lower and upper bounds are equal ({pos[0]:g}): the joint cannot move",
-                  "position")
-    velocity = lim.number("velocity", positive=True)
-    acceleration = None
-    if lim.has("acceleration"):  # omitted: no bound; written empty: an error
-        acceleration = lim.number("acceleration", positive=True)
-    effort = lim.number("effort", positive=True)
-
-    link = r.sub("link")
-    link.check_keys(("mass", "com", "inertia"))
-    mass = link.number("mass", nonnegative=True)
-    com = link.vector("com", 3, (0.0, 0.0, 0.0))
-    inertia = link.vector("inertia", 6, (0.0,) * 6)
-    _check_inertia(link, inertia)
-
-    viscous = coulomb = 0.0
-    fr = r.sub("friction", None)
-    if fr is not None:
-        fr.check_keys(("viscous", "coulomb"))
-        viscous = fr.number("viscous", 0.0, nonnegative=True)
-        coulomb = fr.number("coulomb", 0.0, nonnegative=True)
-    armature = r.number("armature", 0.0, nonnegative=True)
-
-    return Joint(
-        name=name, type=jtype, a=a, alpha=alpha, d=d, theta=theta,
-        limits=JointLimits(pos[0], pos[1], velocity, acceleration, effort),
-        mass=mass, com=com, inertia=inertia,
-        viscous=viscous, coulomb=coulomb, armature=armature,
-    )
-
-
-def _check_inertia(link: Reader, six: tuple[float, ...]) -> None:
-    """Inertia about the centre of mass must be positive semi-definite and physical."""
-    inertia = inertia_matrix(six)
-    if not np.any(inertia):
-        return  # a massless or point-mass link
-    eig = np.linalg.eigvalsh(inertia)
-    tol = 1e-12 * max(1.0, float(np.max(np.abs(eig))))
-    if eig[0] <= tol:
-        link.error(
-            f"is not positive definite (principal moments {', '.join(f'{e:.4g}' for e in eig)})",
-            "inertia",
-        )
-    a, b, c = eig
-    if a + b < c - tol or a + c < b - tol or b + c < a - tol:
-        link.error(
-            "breaks the triangle inequality: each principal moment must be at most the sum "
-            f"of the other two (principal moments {a:.4g}, {b:.4g}, {c:.4g})",
-            "inertia",
-        )
+        return load_model
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -39,7 +39,7 @@ def plan(problem: Problem | str | os.PathLike, *,
             only the solver can tell.
     """
     if isinstance(problem, (str, os.PathLike)):
-        from planner.scenario import load_scenario
+        from planner.io.scenario import load_scenario
 
         problem = load_scenario(problem)
     unreachable = reach_failure(problem)

@@ -1,21 +1,27 @@
 """The problem a scenario describes, as validated values: what the solvers consume.
 
-A scenario file is read into a :class:`Problem` by :func:`planner.scenario.load_scenario`;
-code and notebooks may also build one directly.
+A scenario file is read into a :class:`Problem` by :func:`planner.io.load_scenario`;
+code and notebooks may also build one directly. Each option's default, range and choices
+are declared once, on its field (:func:`planner.options.option`): the reader, the command
+line's overrides and the solvers' checks all use that declaration.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Literal, get_args
 
 import numpy as np
 
-from planner.limits import Limits
+from planner.limits import Limits, LimitScales
+from planner.options import option
 from planner.robot import Robot
 
 Scheme = Literal["hermite_simpson", "trapezoidal"]
 Method = Literal["collocation", "retime"]
+SCHEMES: tuple[str, ...] = get_args(Scheme)
+METHODS: tuple[str, ...] = get_args(Method)
+MAX_DURATION = 3600.0  # [s]
 
 
 @dataclass(frozen=True, eq=False)
@@ -93,12 +99,12 @@ class CollocationOptions:
         scale_objective: scale the objective to a fixed value at the initial guess.
     """
 
-    scheme: Scheme = "hermite_simpson"
-    intervals: int = 50
-    regularization: float = 1e-4
-    interior_bounds: bool = True
-    refine_rounds: int = 6
-    scale_objective: bool = True
+    scheme: Scheme = option("hermite_simpson", key="collocation.scheme", choices=SCHEMES)
+    intervals: int = option(50, key="collocation.intervals", low=2, high=2000)
+    regularization: float = option(1e-4, nonnegative=True)
+    interior_bounds: bool = option(True)
+    refine_rounds: int = option(6, low=0, high=100)
+    scale_objective: bool = option(True)
 
 
 @dataclass(frozen=True)
@@ -110,9 +116,10 @@ class RetimeOptions:
         start_speed, end_speed: path speed ds/dt at the ends [1/s] (0: at rest).
     """
 
-    gridpoints: int | None = None
-    start_speed: float = 0.0
-    end_speed: float = 0.0
+    gridpoints: int | None = option(None, kind=int, key="retime.gridpoints", low=2,
+                                   high=20000, optional=True)
+    start_speed: float = option(0.0, key="retime.start_speed", nonnegative=True, high=1e3)
+    end_speed: float = option(0.0, key="retime.end_speed", nonnegative=True, high=1e3)
 
 
 @dataclass(frozen=True, eq=False)
@@ -128,7 +135,8 @@ class Problem:
         objective: what to minimise.
         duration: fixed duration [s] for minimum torque; an upper bound otherwise; None
             for none.
-        limits: the limits in force (scaled).
+        limits: the limits in force; None (the default) derives them from the model's
+            limits and ``scales``. Limits given directly are used as they are.
         method: 'collocation' or 'retime'.
         path: retime only: joint-space waypoints between start and goal, each shape (n,).
         collocation: transcription options.
@@ -137,6 +145,9 @@ class Problem:
         name: the problem's name (the scenario file's stem).
         source: the scenario file, or ''.
         obstacles: spheres to draw, each (center (3,), radius) [m] (not yet avoided).
+        scales: the fractions of the model's velocity, acceleration and effort limits
+            planned under; None (the default) takes those the limits were derived
+            with, else 1. It stays None for limits given directly.
     """
 
     robot: Robot
@@ -144,17 +155,24 @@ class Problem:
     goal: Target
     via: tuple[Target, ...] = ()
     objective: Objective = field(default_factory=Objective)
-    duration: float | None = None
+    duration: float | None = option(None, kind=float, key="duration", positive=True,
+                                    high=MAX_DURATION, optional=True)
     limits: Limits | None = None
-    method: Method = "collocation"
+    method: Method = option("collocation", key="method", choices=METHODS)
     path: tuple[np.ndarray, ...] = ()
     collocation: CollocationOptions = field(default_factory=CollocationOptions)
     retime: RetimeOptions = field(default_factory=RetimeOptions)
-    output_rate: float = 100.0
+    output_rate: float = option(100.0, key="output.rate", positive=True, high=10000.0)
     name: str = "problem"
     source: str = ""
     obstacles: tuple[tuple[np.ndarray, float], ...] = ()
+    scales: LimitScales | None = None
 
     def __post_init__(self) -> None:
-        if self.limits is None:
-            object.__setattr__(self, "limits", Limits.from_model(self.robot.model))
+        derived = self.limits is None or (self.limits.scales is not None
+                                          and self.scales not in (None, self.limits.scales))
+        if derived:  # none given, or derived with other scales (a replaced ``scales``)
+            scales = self.scales or LimitScales()
+            object.__setattr__(self, "limits", Limits.from_model(self.robot.model, scales))
+        if self.scales is None:
+            object.__setattr__(self, "scales", self.limits.scales)

@@ -2,14 +2,11 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import casadi as ca
 import numpy as np
 
 from planner.dynamics import DynamicsFunctions, build_functions
-from planner.errors import InputError
-from planner.model import RobotModel, load_model
+from planner.model import RobotModel
 
 BATCH_CHUNK = 2048  # states per mapped call: larger maps run slower per state
 
@@ -193,13 +190,14 @@ def densified(function: ca.Function) -> ca.Function:
     return ca.Function(function.name(), sym, outs, function.name_in(), function.name_out())
 
 
-def load_robot(path: str | Path) -> Robot:
-    """Read and validate a model file, and build its dynamics.
+def __getattr__(name: str):
+    """``planner.robot.load_robot``, kept for older scripts: the reader lives in
+    :mod:`planner.io` (this module, part of the core, does not import it up front)."""
+    if name == "load_robot":
+        from planner.io.model_file import load_robot
 
-    Raises:
-        InputError: the file is wrong (the message names file, line and key).
-    """
-    return Robot(load_model(path))
+        return load_robot
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-__all__ = ["InputError", "Robot", "load_robot"]
+__all__ = ["Robot"]

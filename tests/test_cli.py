@@ -102,7 +102,7 @@ def test_debug_shows_the_traceback(capsys):
 
 def test_option_overrides_are_checked(tmp_path, capsys):
     assert main(["plan", str(RETIME), "--out", str(tmp_path / "x"), "--rate", "0"]) == 2
-    assert "--rate: must be greater than 0" in capsys.readouterr().err
+    assert "--rate: must be greater than zero, got 0" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
 
 

@@ -13,7 +13,7 @@ import pytest
 import umsgpack
 
 from planner.cli import main
-from planner.export.files import trajectory_document
+from planner.io.trajectory_files import trajectory_document
 from planner.trajectory import Trajectory
 
 ROOT = Path(__file__).resolve().parents[1]

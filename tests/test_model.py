@@ -341,7 +341,7 @@ def test_tool_rpy_is_rz_ry_rx_as_scipy_reads_it(tmp_path):
     intrinsic z-y'-x'' Euler angles (the same as extrinsic roll, pitch, yaw)."""
     from scipy.spatial.transform import Rotation
 
-    from planner.model import load_model
+    from planner.io.model_file import load_model
 
     text = Path("models/chula2.yaml").read_text()
     text = text.replace("  rpy: [0.0, 0.0, 0.0]", "  rpy: [0.3, -0.7, 1.1]")

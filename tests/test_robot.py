@@ -8,7 +8,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from planner.robot import BATCH_CHUNK, load_robot
+from planner.io import load_robot
+from planner.robot import BATCH_CHUNK
 
 
 @pytest.fixture(scope="module")

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from planner.errors import InputError
+from planner.io.scenario import load_scenario, with_options
 from planner.problem import JointTarget, ToolTarget
-from planner.scenario import load_scenario, with_options
 
 ROOT = Path(__file__).resolve().parents[1]
 CHULA2 = ROOT / "models" / "chula2.yaml"

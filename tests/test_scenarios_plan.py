@@ -17,7 +17,8 @@ import pytest
 from ruamel.yaml import YAML
 
 from planner.cli import main
-from planner.model import Payload, load_model
+from planner.io.model_file import load_model
+from planner.model import Payload
 from planner.pinocchio_model import to_pinocchio
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -246,7 +247,7 @@ def test_payload_is_carried(planned):
 
 def _angle(x) -> float:
     if isinstance(x, str):
-        from planner.yamlio import to_number
+        from planner.io.yaml_reader import to_number
 
         return float(to_number(x, angle=True))
     return float(x)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from planner.io import load_robot
 from planner.limits import Limits
-from planner.robot import load_robot
 from planner.trajectory import Trajectory, compute_limit_usage
 
 
@@ -136,7 +136,7 @@ def test_minimum_torque_objective_is_the_effort_integral_of_its_trajectory(schem
     """The NLP's quadrature of its collocation efforts and this quadrature of the exported
     interpolant's efforts measure the same integral."""
     import planner
-    from planner.scenario import with_options
+    from planner.io.scenario import with_options
 
     problem = with_options(planner.load_scenario("scenarios/minimum_torque.yaml"),
                            intervals=30, scheme=scheme)

@@ -12,11 +12,11 @@ import sys
 from pathlib import Path
 
 from planner.errors import InputError, NoSolutionError
-from planner.model import load_model
+from planner.io.model_file import load_model
+from planner.io.scenario import is_scenario, read_scenario
+from planner.io.yaml_reader import load_yaml
 from planner.planning import gravity_hint, reach_failure
 from planner.problem import ToolTarget
-from planner.scenario import is_scenario, read_scenario
-from planner.yamlio import load_yaml
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -11,7 +11,7 @@ import argparse
 from pathlib import Path
 
 from planner.codegen import c_identifier, export_c
-from planner.model import load_model
+from planner.io.model_file import load_model
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from planner.model import load_model
+from planner.io.model_file import load_model
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -13,10 +13,11 @@ from pathlib import Path
 
 from planner.errors import InputError, NoSolutionError
 from planner.export import check_output_folder, write_outputs
+from planner.io.scenario import load_scenario, with_options
 from planner.planning import plan
+from planner.problem import SCHEMES
 from planner.progress import Progress
 from planner.report import summary_text
-from planner.scenario import SCHEMES, load_scenario, with_options
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

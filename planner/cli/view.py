@@ -4,22 +4,24 @@ of an exported trajectory.
 The robot is rebuilt from ``meta.robot.file`` (relative to the JSON file's folder) unless
 ``--model`` names one. The scenario (``meta.scenario``, or ``--scenario``) is read when it
 can be, to draw its targets; otherwise the obstacles listed in ``meta.obstacles`` are
-drawn. ``time_from_start`` may be ROS ``{"sec", "nanosec"}`` or seconds as a number.
+drawn. The file is read by :func:`planner.io.read_trajectory_json` (``time_from_start``
+may be ROS ``{"sec", "nanosec"}`` or seconds as a number).
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from planner.errors import InputError
+from planner.io.model_file import load_robot
+from planner.io.scenario import load_scenario
+from planner.io.trajectory_files import JSON_FIELDS, read_trajectory_json
 from planner.problem import JointTarget, Problem
-from planner.robot import Robot, load_robot
+from planner.robot import Robot
 from planner.trajectory import Samples
 
 
@@ -39,8 +41,8 @@ def run(args: argparse.Namespace) -> int:
     from planner.viz import write_animation
 
     path = Path(args.trajectory)
-    doc = read_document(path)
-    meta = doc.get("meta") if isinstance(doc.get("meta"), dict) else {}
+    doc = read_trajectory_json(path)
+    meta = doc["meta"]
     robot = load_robot(model_file(path, meta, args.model))
     robot_meta = meta.get("robot") if isinstance(meta.get("robot"), dict) else {}
     exported = robot_meta.get("sha256")
@@ -66,25 +68,6 @@ def run(args: argparse.Namespace) -> int:
 MAX_FRAMES = 100_000  # bounds the page: each frame adds about 0.26 kB for Chula 2
 
 
-def read_document(path: Path) -> dict[str, Any]:
-    """The JSON object in ``path``; InputError if missing or not a JSON object."""
-    if not path.is_file():
-        raise InputError("file not found" if not path.exists() else "is not a file",
-                         file=str(path))
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise InputError(f"is not valid JSON: {exc.msg}", file=str(path), line=exc.lineno,
-                         column=exc.colno) from None
-    except RecursionError:
-        raise InputError("is not a trajectory: nested too deeply", file=str(path)) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot be read ({exc})", file=str(path)) from None
-    if not isinstance(doc, dict):
-        raise InputError("must hold a JSON object with joint_names and points", file=str(path))
-    return doc
-
-
 def model_file(path: Path, meta: dict, override: str | None) -> Path:
     """The model to rebuild: ``override``, else meta.robot.file beside the JSON."""
     if override:
@@ -97,62 +80,22 @@ def model_file(path: Path, meta: dict, override: str | None) -> Path:
     return path.parent / file
 
 
-def seconds(value: Any) -> float:
-    """A ``time_from_start``: {"sec", "nanosec"} or a number of seconds."""
-    if isinstance(value, dict):
-        return float(value["sec"]) + 1e-9 * float(value.get("nanosec", 0))
-    if isinstance(value, bool):
-        raise TypeError("a time cannot be true or false")
-    return float(value)
-
-
 def read_samples(doc: dict, robot: Robot, file: str) -> Samples:
-    """The document's points as samples, columns in the robot's joint order.
+    """The points of a trajectory read by :func:`~planner.io.read_trajectory_json` as
+    samples from t = 0, columns in the robot's joint order.
 
     Raises:
-        InputError: missing fields, joint names that are not the model's, rows of the
-            wrong length, times that do not increase.
+        InputError: the joint names are not the model's.
     """
-    for key in ("joint_names", "points"):
-        if key not in doc:
-            raise InputError(f"required field '{key}' is missing", file=file, key=key)
-    names = doc["joint_names"]
-    if not isinstance(names, list) or sorted(map(str, names)) != sorted(robot.joint_names):
+    names = list(doc["joint_names"])
+    if sorted(names) != sorted(robot.joint_names):
         raise InputError(f"joint names {names} do not match the model's "
                          f"{list(robot.joint_names)} (robot {robot.name})",
                          file=file, key="joint_names")
-    order = [list(map(str, names)).index(n) for n in robot.joint_names]
-    points = doc["points"]
-    if not isinstance(points, list) or not points:
-        raise InputError("must list at least one point", file=file, key="points")
-    n = len(names)
-    t = np.empty(len(points))
-    q = np.empty((len(points), n))
-    fields = {f: np.full((len(points), n), np.nan) for f in ("velocities", "accelerations",
-                                                             "effort")}
-    for k, p in enumerate(points):
-        key = f"points[{k}]"
-        try:
-            t[k] = seconds(p["time_from_start"])
-            row = p["positions"]
-            if not isinstance(row, list) or len(row) != n:
-                raise ValueError(f"positions must list {n} numbers, one per joint")
-            q[k] = np.array(row, float)
-            for field, values in fields.items():  # optional: used when complete
-                if isinstance(p.get(field), list) and len(p[field]) == n:
-                    values[k] = np.array(p[field], float)
-        except (KeyError, TypeError, ValueError, AttributeError, OverflowError) as exc:
-            what = f"'{exc.args[0]}' is missing" if isinstance(exc, KeyError) else str(exc)
-            raise InputError(f"malformed point: {what}", file=file, key=key) from None
-    if not np.all(np.isfinite(q)) or not np.all(np.isfinite(t)):
-        raise InputError("every point needs finite positions and a finite time",
-                         file=file, key="points")
-    if np.any(np.diff(t) <= 0):
-        k = int(np.argmax(np.diff(t) <= 0)) + 1
-        raise InputError(f"time_from_start must increase; point {k} does not",
-                         file=file, key=f"points[{k}].time_from_start")
-    qd, qdd, tau = (fields[f][:, order] for f in ("velocities", "accelerations", "effort"))
-    return Samples(t - t[0], q[:, order], qd, qdd, tau)
+    order = [names.index(n) for n in robot.joint_names]
+    t = doc["t"]
+    q, qd, qdd, tau = (doc[f][:, order] for f in JSON_FIELDS)
+    return Samples(t - t[0], q, qd, qdd, tau)
 
 
 def scenario_problem(path: Path, meta: dict, override: str | None, robot: Robot,
@@ -163,8 +106,6 @@ def scenario_problem(path: Path, meta: dict, override: str | None, robot: Robot,
     if file is None and isinstance(meta.get("scenario"), str) and meta["scenario"]:
         file = path.parent / meta["scenario"]
     if file is not None:
-        from planner.scenario import load_scenario
-
         try:
             problem = load_scenario(file)
         except InputError as exc:

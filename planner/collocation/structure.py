@@ -23,8 +23,6 @@ from planner.collocation.settings import setting
 from planner.model import RobotModel
 from planner.problem import JointTarget, Problem, ToolTarget
 
-TARGET_KINDS = ("joint", "tool", "tool_axis")
-OBJECTIVE_KINDS = ("minimum_time", "minimum_torque", "weighted")
 # Parameters of one tool target: position (3), then the axis frame e1, e2, b (9).
 TOOL_PARAMS = 12
 
@@ -74,23 +72,18 @@ def split_intervals(total: int, phases: int) -> tuple[int, ...]:
     return tuple(base + (1 if p < extra else 0) for p in range(phases))
 
 
-def structure_of(problem: Problem, intervals: int | None = None,
-                 regularization: float | None = None, interior: bool | None = None
-                 ) -> Structure:
-    """The structure of ``problem``; ``intervals``, ``regularization`` and ``interior``
-    override the problem's settings (:mod:`planner.collocation.settings`)."""
-    n_total = problem.collocation.intervals if intervals is None else intervals
+def structure_of(problem: Problem) -> Structure:
+    """The structure of ``problem`` (its settings: :mod:`planner.collocation.settings`)."""
     targets = tuple(target_kind(t) for t in (*problem.via, problem.goal))
     kind = problem.objective.kind
-    eps = setting(problem, "regularization") if regularization is None else regularization
     return Structure(
         model=problem.robot.model,
         scheme=problem.collocation.scheme,
-        phase_intervals=split_intervals(n_total, len(targets)),
+        phase_intervals=split_intervals(problem.collocation.intervals, len(targets)),
         objective=kind,
         targets=targets,
-        regularized=kind == "minimum_time" and eps > 0,
-        interior=setting(problem, "interior_bounds") if interior is None else interior,
+        regularized=kind == "minimum_time" and setting(problem, "regularization") > 0,
+        interior=setting(problem, "interior_bounds"),
     )
 
 

@@ -6,9 +6,9 @@ import numpy as np
 
 from planner.collocation.bounds import T_MIN
 from planner.errors import InputError
+from planner.limits import position_violation, velocity_violation
+from planner.options import check_fields, spec_of
 from planner.problem import JointTarget, Problem, ToolTarget
-
-SCHEMES = ("hermite_simpson", "trapezoidal")
 
 
 def validate(problem: Problem) -> None:
@@ -17,11 +17,9 @@ def validate(problem: Problem) -> None:
     lim = problem.limits
     opts = problem.collocation
     file = problem.source or None
-    if opts.scheme not in SCHEMES:
-        raise InputError(f"unknown scheme {opts.scheme!r}; use one of {', '.join(SCHEMES)}",
-                         file=file, key="collocation.scheme")
+    check_fields(opts, file=file)  # each option's own range and choices
     phases = len(problem.via) + 1
-    if not isinstance(opts.intervals, int | np.integer) or opts.intervals < 2 * phases:
+    if opts.intervals < 2 * phases:
         raise InputError(f"needs at least {2 * phases} intervals (2 per phase), got "
                          f"{opts.intervals!r}", file=file, key="collocation.intervals")
     kind = problem.objective.kind
@@ -30,10 +28,9 @@ def validate(problem: Problem) -> None:
             w.time_weight, w.torque_weight) < 0 or w.time_weight + w.torque_weight <= 0:
         raise InputError("objective weights must be finite, non-negative and not both zero",
                          file=file, key="objective")
-    if problem.duration is not None and not (np.isfinite(problem.duration)
-                                             and problem.duration > 0):
-        raise InputError(f"must be a positive number of seconds, got {problem.duration!r}",
-                         file=file, key="duration")
+    wrong = spec_of(Problem, "duration").problem(problem.duration)
+    if wrong:
+        raise InputError(wrong, file=file, key="duration")
     if problem.duration is not None and problem.duration < phases * T_MIN:
         raise InputError(f"must be at least {phases * T_MIN:g} s ({T_MIN:g} s per phase), "
                          f"got {problem.duration:g}", file=file, key="duration")
@@ -80,17 +77,11 @@ def _check_joint(target, key: str, problem: Problem, start: bool = False) -> Non
     lim = problem.limits
     n = problem.robot.n
     q = _vector(target.positions, n, f"{key}.positions", file)
-    tol = 1e-9 * np.maximum(1.0, np.abs(lim.upper - lim.lower))
-    bad = np.flatnonzero((q < lim.lower - tol) | (q > lim.upper + tol))
-    if bad.size:
-        j = int(bad[0])
-        raise InputError(
-            f"{problem.robot.joint_names[j]} = {q[j]:g} is outside its range "
-            f"[{lim.lower[j]:g}, {lim.upper[j]:g}]", file=file, key=f"{key}.positions")
+    outside = position_violation(q, problem.robot.model, lim)
+    if outside:
+        raise InputError(outside[1], file=file, key=f"{key}.positions")
     if target.velocities is not None:
         v = _vector(target.velocities, n, f"{key}.velocities", file)
-        bad = np.flatnonzero(np.abs(v) > lim.velocity * (1 + 1e-9))
-        if bad.size:
-            j = int(bad[0])
-            raise InputError(f"{problem.robot.joint_names[j]}: |{v[j]:g}| exceeds its velocity "
-                             f"limit {lim.velocity[j]:g}", file=file, key=f"{key}.velocities")
+        too_fast = velocity_violation(v, problem.robot.model, lim)
+        if too_fast:
+            raise InputError(too_fast[1], file=file, key=f"{key}.velocities")

@@ -8,15 +8,23 @@ the target, then moves them into place.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from pathlib import Path
 from typing import Any
 
 from planner.errors import InputError, NoSolutionError
-from planner.export.files import trajectory_document, write_csv, write_json, write_npz
 from planner.export.folder import Staging, absolute
+from planner.io.trajectory_files import (
+    rows_problem,
+    trajectory_document,
+    write_csv,
+    write_json,
+    write_npz,
+)
+from planner.options import spec_of
+from planner.problem import Problem
 from planner.result import PlanResult
-from planner.scenario import MAX_ROWS
 from planner.trajectory import LimitUsage
 
 OUTPUT_FILES = ("trajectory.csv", "trajectory.json", "trajectory.npz", "report.txt",
@@ -44,13 +52,9 @@ def write_outputs(result: PlanResult, out_dir: str | Path, *, animation: bool = 
         raise NoSolutionError(result.message or "the plan did not succeed", result)
     problem, traj = result.problem, result.trajectory
     rate = float(rate if rate is not None else problem.output_rate)
-    if not rate > 0:
-        raise InputError(f"the output rate must be greater than zero, got {rate:g}",
-                         key="output.rate")
-    if traj.duration * rate > MAX_ROWS:
-        raise InputError(f"{traj.duration:.6g} s at {rate:g} samples per second is more than "
-                         f"the {MAX_ROWS} rows written at most (lower the rate)",
-                         file=problem.source or None, key="output.rate")
+    wrong = spec_of(Problem, "output_rate").problem(rate) or rows_problem(traj.duration, rate)
+    if wrong:
+        raise InputError(wrong, file=problem.source or None, key="output.rate")
     usage = result.limit_usage or traj.limit_usage(problem.limits)
     samples = traj.sample_uniform(rate)
     names = traj.joint_names
@@ -113,6 +117,8 @@ def trajectory_meta(result: PlanResult, usage: LimitUsage, out_dir: Path,
                         else traj.intervals,
                         "nodes": len(traj.node_times)},
         "limit_usage": usage.as_dict(traj.joint_names),
+        "limits": problem.limits.per_joint(traj.joint_names),
+        "scales": None if problem.scales is None else dataclasses.asdict(problem.scales),
         "baseline": result.baseline,
         "target_times": list(result.target_times),
         "verification": result.verification,

@@ -1,7 +1,8 @@
 """Reading YAML 1.2 files with line numbers, and a typed reader that reports errors.
 
 The reader wraps a parsed mapping together with its file and key path, so that every
-validation error names the file, the line and the key.
+validation error names the file, the line and the key. :func:`read_fields` maps a
+mapping onto a dataclass whose fields declare their schema (:mod:`planner.options`).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from ruamel.yaml.comments import CommentedMap, CommentedSeq
 from ruamel.yaml.error import MarkedYAMLError, YAMLError
 
 from planner.errors import InputError
+from planner.options import choice_problem, fields_with_spec, kind_of, range_problem
 
 _OPENED_RE = re.compile(r"^while (?:parsing|constructing|scanning) an? (.+)$")
 _MAX_MAGNITUDE = 1e12  # larger numbers are typing mistakes, and would spoil the numerics
@@ -80,7 +82,7 @@ def _yaml_error(exc: MarkedYAMLError, file: str) -> InputError:
     return InputError(f"YAML error: {reason}", file=file, line=line, column=col)
 
 
-def _position(container: Any, key: Any) -> tuple[int | None, int | None]:
+def position_of(container: Any, key: Any) -> tuple[int | None, int | None]:
     """1-based (line, column) of ``key`` in a ruamel container, when known."""
     try:
         if isinstance(container, CommentedMap):
@@ -110,7 +112,7 @@ class Reader:
         self.path = path
         self.data = data
         if not isinstance(data, dict):
-            self.error(f"must be a mapping, got {_kind(data)}")
+            self.error(f"must be a mapping, got {kind_of(data)}")
 
     # -- locating and reporting ------------------------------------------------
     def keypath(self, key: str | int | None) -> str:
@@ -123,7 +125,7 @@ class Reader:
     def error(self, reason: str, key: str | None = None, *, at: Any = None) -> InputError:
         """Raise an InputError located at ``key`` of this mapping."""
         container, item = (self.data, key) if at is None else at
-        line, col = _position(container, item) if item is not None else (None, None)
+        line, col = position_of(container, item) if item is not None else (None, None)
         if line is None and hasattr(self.data, "lc") and self.data.lc.line is not None:
             line, col = self.data.lc.line + 1, self.data.lc.col + 1
         raise InputError(reason, file=self.file, line=line, column=col, key=self.keypath(key))
@@ -161,7 +163,7 @@ class Reader:
         if value is None and default is None:
             return None
         if not isinstance(value, dict):
-            self.error(f"must be a mapping, got {_kind(value)}", key)
+            self.error(f"must be a mapping, got {kind_of(value)}", key)
         return Reader(value, self.file, self.keypath(key))
 
     def text(self, key: str, default: Any = ..., choices: Iterable[str] | None = None) -> str:
@@ -169,13 +171,10 @@ class Reader:
         if value is default and default is not ...:
             return value
         if not isinstance(value, str):
-            self.error(f"must be text, got {_kind(value)}", key)
-        if choices is not None:
-            choices = list(choices)
-            if value not in choices:
-                close = difflib.get_close_matches(value, choices, n=1, cutoff=0.6)
-                hint = f"; did you mean '{close[0]}'?" if close else ""
-                self.error(f"'{value}' is not one of {', '.join(choices)}{hint}", key)
+            self.error(f"must be text, got {kind_of(value)}", key)
+        reason = None if choices is None else choice_problem(value, choices)
+        if reason:
+            self.error(reason, key)
         return str(value)
 
     def number(
@@ -217,16 +216,16 @@ class Reader:
         if value is default and default is not ...:
             return value
         if not isinstance(value, list):
-            self.error(f"must be a list, got {_kind(value)}", key)
+            self.error(f"must be a list, got {kind_of(value)}", key)
         return list(value)
 
     def item_reader(self, key: str, index: int, value: Any) -> Reader:
         """A Reader for element ``index`` of the list under ``key``."""
         seq = self.data[key]
         if not isinstance(value, dict):
-            line, col = _position(seq, index)
+            line, col = position_of(seq, index)
             raise InputError(
-                f"must be a mapping, got {_kind(value)}",
+                f"must be a mapping, got {kind_of(value)}",
                 file=self.file,
                 line=line,
                 column=col,
@@ -240,22 +239,6 @@ def _map_line(data: Any) -> int | None:
         return data.lc.line + 1
     except AttributeError:
         return None
-
-
-def _kind(value: Any) -> str:
-    if value is None:
-        return "nothing"
-    if isinstance(value, bool):
-        return "a boolean"
-    if isinstance(value, (int, float)):
-        return "a number"
-    if isinstance(value, str):
-        return "text"
-    if isinstance(value, list):
-        return "a list"
-    if isinstance(value, dict):
-        return "a mapping"
-    return type(value).__name__
 
 
 def to_number(value: Any, *, angle: bool = False) -> float | None:
@@ -311,18 +294,58 @@ def number_problem(value: Any, *, angle: bool = False) -> str:
         except ValueError:
             return f"{what}, got text {value!r}"
         return f"{what}, got text {value!r} (write it without quotes)"
-    return f"{what}, got {_kind(value)}"
+    return f"{what}, got {kind_of(value)}"
 
 
 def _check_range(reader, key, x, positive, nonnegative, low, high, at=None) -> None:
-    if positive and not x > 0:
-        reader.error(f"must be greater than zero, got {x:g}", key, at=at)
-    if nonnegative and x < 0:
-        reader.error(f"must not be negative, got {x:g}", key, at=at)
-    if low is not None and x < low:
-        reader.error(f"must be at least {low:g}, got {x:g}", key, at=at)
-    if high is not None and x > high:
-        reader.error(f"must be at most {high:g}, got {x:g}", key, at=at)
+    reason = range_problem(x, positive=positive, nonnegative=nonnegative, low=low, high=high)
+    if reason:
+        reader.error(reason, key, at=at)
+
+
+def read_fields(r: Reader | None, cls: Any, *, check_keys: bool = True) -> dict[str, Any]:
+    """The values of the fields of dataclass ``cls`` that mapping ``r`` gives.
+
+    The fields read are those whose :class:`~planner.options.Spec` key lies in ``r``'s
+    mapping (``collocation.intervals`` for the mapping ``collocation``); any other key is
+    an error with a "did you mean". Each value passes its field's check, and an error
+    names the file, line, column and key. Keys not written are left out, so that the
+    dataclass's defaults apply.
+
+    Args:
+        r: the mapping, or None when the file has none (every default applies).
+        cls: the dataclass.
+        check_keys: reject the mapping's other keys (False when the caller reads them).
+
+    Returns:
+        {field name: value} for the keys present.
+    """
+    if r is None:
+        return {}
+    specs = {spec.name: (name, spec) for name, spec in fields_with_spec(cls).items()
+             if spec.key is not None and spec.section == r.path}
+    if check_keys:
+        r.check_keys(specs)
+    values = {}
+    for key, (name, spec) in specs.items():
+        if r.has(key):
+            values[name] = read_value(r, key, spec)
+    return values
+
+
+def read_value(r: Reader, key: str, spec: Any) -> Any:
+    """The value under ``key`` checked by ``spec`` (YAML numbers of a float option may be
+    written as integers; text such as '1e3' gets the reader's own sentence)."""
+    value = r.raw(key)
+    if spec.kind is float and value is not None:
+        x = to_number(value)
+        if x is None:
+            r.error(f"must be {number_problem(value)}", key)
+        value = x
+    reason = spec.problem(value)
+    if reason:
+        r.error(reason, key)
+    return value
 
 
 def read_vector(
@@ -336,7 +359,7 @@ def read_vector(
 ) -> tuple[float, ...]:
     """Check that ``value`` (found under ``key`` of ``reader``) is a list of numbers."""
     if not isinstance(value, list):
-        reader.error(f"must be a list of numbers, got {_kind(value)}", key)
+        reader.error(f"must be a list of numbers, got {kind_of(value)}", key)
     if length is not None and len(value) != length:
         reader.error(f"must have {length} entries, got {len(value)}", key)
     out = []

@@ -13,10 +13,10 @@ import numpy as np
 from ruamel.yaml.comments import CommentedSeq
 
 from planner.errors import InputError
-from planner.limits import Limits
+from planner.io.yaml_reader import Reader, kind_of, number_problem, position_of, to_number
+from planner.limits import Limits, position_violation, velocity_violation
 from planner.problem import JointTarget, Target, ToolTarget
 from planner.robot import Robot
-from planner.yamlio import Reader, _kind, _position, number_problem, to_number
 
 JOINT_KEYS = ("positions", "velocities")
 TOOL_KEYS = ("tool_position", "tool_axis")
@@ -79,24 +79,17 @@ def _read_tool(r: Reader) -> ToolTarget:
 
 def check_in_range(r: Reader, key: str, q: np.ndarray, robot: Robot, limits: Limits,
                    value: Any = None, keypath: str | None = None) -> None:
-    """Raise an InputError naming the joint when ``q`` (shape (n,)) leaves the joint ranges."""
-    seq = r.data[key] if value is None else value
-    for j, name in enumerate(robot.joint_names):
-        lo, hi = limits.lower[j], limits.upper[j]
-        if not lo <= q[j] <= hi:
-            unit = "rad" if robot.model.joints[j].is_revolute else "m"
-            reason = (f"joint {name} = {q[j]:g} {unit} is outside its range "
-                      f"[{lo:g}, {hi:g}] {unit}")
-            _raise_at(r, key, seq, j, reason, keypath)
+    """Raise an InputError at the offending entry when ``q`` (shape (n,)) leaves the joint
+    ranges (:func:`planner.limits.position_violation` says which and why)."""
+    outside = position_violation(q, robot.model, limits)
+    if outside:
+        _raise_at(r, key, r.data[key] if value is None else value, *outside, keypath)
 
 
 def _check_velocities(r: Reader, qd: np.ndarray, robot: Robot, limits: Limits) -> None:
-    for j, name in enumerate(robot.joint_names):
-        if abs(qd[j]) > limits.velocity[j]:
-            unit = "rad/s" if robot.model.joints[j].is_revolute else "m/s"
-            _raise_at(r, "velocities", r.data["velocities"], j,
-                      f"joint {name} velocity {qd[j]:g} {unit} exceeds its limit "
-                      f"{limits.velocity[j]:g} {unit} (after velocity_scale)")
+    too_fast = velocity_violation(qd, robot.model, limits)
+    if too_fast:
+        _raise_at(r, "velocities", r.data["velocities"], *too_fast)
 
 
 def _raise_at(r: Reader, key: str, seq: Any, index: int | None, reason: str,
@@ -108,9 +101,9 @@ def _raise_at(r: Reader, key: str, seq: Any, index: int | None, reason: str,
         if index is None:
             line, col = seq.lc.line + 1, seq.lc.col + 1
         else:
-            line, col = _position(seq, index)
+            line, col = position_of(seq, index)
     if line is None:
-        line, col = _position(r.data, key)
+        line, col = position_of(r.data, key)
     raise InputError(reason, file=r.file, line=line, column=col,
                      key=keypath or r.keypath(key))
 
@@ -121,7 +114,7 @@ def joint_vector(r: Reader, key: str, value: Any, robot: Robot,
     n = robot.n
     if not isinstance(value, list):
         _raise_at(r, key, value, None, f"must be a list of {n} numbers (one per joint "
-                  f"{', '.join(robot.joint_names)}), got {_kind(value)}", keypath)
+                  f"{', '.join(robot.joint_names)}), got {kind_of(value)}", keypath)
     if len(value) != n:
         _raise_at(r, key, value, None, f"must have {n} entries (one per joint "
                   f"{', '.join(robot.joint_names)}), got {len(value)}", keypath)
@@ -144,7 +137,7 @@ def read_path(root: Reader, robot: Robot, limits: Limits) -> tuple[np.ndarray, .
         keypath = f"{root.keypath('path')}[{i}]"
         if not isinstance(item, list):
             _raise_at(root, "path", seq, i, f"must be a list of {robot.n} joint positions, "
-                      f"got {_kind(item)}", keypath)
+                      f"got {kind_of(item)}", keypath)
         q = joint_vector(root, "path", item, robot, keypath)
         check_in_range(root, "path", q, robot, limits, value=item, keypath=keypath)
         points.append(q)

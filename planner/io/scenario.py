@@ -1,0 +1,222 @@
+"""Scenario files: a YAML 1.2 description of one motion, read into a :class:`Problem`.
+
+Every key is checked: unknown keys get a "did you mean", wrong types and values out of
+range an :class:`~planner.errors.InputError` naming the file, line, column and key.
+Paths in a scenario are relative to the scenario file. ``docs/scenario-format.md`` lists
+every key; in short::
+
+    robot: ../models/chula2.yaml
+    objective: minimum_time        # minimum_time | minimum_torque | {time: W1, torque: W2}
+    duration: 1.5                  # fixed for minimum_torque; an upper bound otherwise
+    start: {positions: [...], velocities: [...]}
+    goal: {positions: [...]}       # or {tool_position: [x, y, z], tool_axis: [0, 0, -1]}
+    via: [...]                     # collocation: points to pass, each like a goal
+    limits: {velocity_scale: 1, acceleration_scale: 1, effort_scale: 1}   # in (0, 1]
+    method: collocation            # collocation | retime
+    path: [[...], ...]             # retime: joint waypoints between start and goal
+    collocation: {scheme: hermite_simpson, intervals: 50}
+    retime: {gridpoints: 200, start_speed: 0, end_speed: 0}
+    output: {rate: 100}
+    payload: {mass: 0.5, position: [0, 0, 0]}   # replaces the model's payload
+    obstacles: [{center: [x, y, z], radius: r}] # drawn in the animation, not avoided
+    name: reference                # default: the file's stem
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from planner.errors import InputError
+from planner.io.model_file import load_model
+from planner.io.targets import read_path, read_target
+from planner.io.trajectory_files import rows_problem
+from planner.io.yaml_reader import Reader, load_yaml, read_fields
+from planner.limits import Limits, LimitScales
+from planner.model import Payload
+from planner.options import default_of, replace_checked
+from planner.problem import CollocationOptions, Objective, Problem, RetimeOptions, ToolTarget
+from planner.robot import Robot
+
+TOP_KEYS = ("robot", "name", "description", "objective", "duration", "start", "goal", "via",
+            "limits", "method", "path", "collocation", "retime", "output", "payload",
+            "obstacles")
+# command-line flags of the options ``with_options`` replaces: (object, field)
+OVERRIDES = {"intervals": ("collocation", "intervals"), "scheme": ("collocation", "scheme"),
+             "gridpoints": ("retime", "gridpoints"), "rate": ("problem", "output_rate")}
+
+
+def is_scenario(data: Any) -> bool:
+    """Does a parsed YAML document look like a scenario (it has a 'robot' key)?"""
+    return isinstance(data, dict) and "robot" in data
+
+
+def load_scenario(path: str | Path) -> Problem:
+    """Read and validate a scenario file.
+
+    Args:
+        path: the scenario YAML file.
+
+    Returns:
+        The problem it describes, with the robot loaded (payload override applied) and
+        the limit scales (the limits in force follow from them).
+
+    Raises:
+        InputError: the file or the model it names is wrong; the message names the
+            file, the line and the key.
+    """
+    path = Path(path)
+    return read_scenario(load_yaml(path), path)
+
+
+def read_scenario(data: Any, path: Path) -> Problem:
+    """Validate a parsed scenario document ``data`` that came from file ``path``."""
+    root = Reader(data, str(path))
+    if "joints" in data and "robot" not in data:
+        raise InputError("is a robot model file, not a scenario (a scenario names its model "
+                         "under 'robot')", file=str(path))
+    root.check_keys(TOP_KEYS)
+    robot = _read_robot(root, path)
+    name = _read_name(root, path)
+    description = root.text("description", "")
+    del description  # free text for the reader of the file
+    top = read_fields(root, Problem, check_keys=False)  # method, duration
+    scales = LimitScales(**read_fields(root.sub("limits", None), LimitScales))
+    limits = Limits.from_model(robot.model, scales)
+    method = top.get("method", default_of(Problem, "method"))
+    objective = _read_objective(root)
+    duration = top.get("duration")
+    if objective.kind == "minimum_torque" and duration is None:
+        root.error("the objective minimum_torque needs a fixed 'duration' [s]", "objective")
+
+    start = read_target(root.sub("start"), robot, limits, joint_only=True)
+    goal = read_target(root.sub("goal"), robot, limits)
+    via = tuple(read_target(root.item_reader("via", i, item), robot, limits, via=True)
+                for i, item in enumerate(root.items("via", [])))
+    path_points = read_path(root, robot, limits) if root.has("path") else ()
+
+    collocation, retime = CollocationOptions(), RetimeOptions()
+    if method == "collocation":
+        for key in ("path", "retime"):
+            if root.has(key) and root.data[key] != []:
+                root.error("is only used by method retime (add 'method: retime')", key)
+        collocation = CollocationOptions(**read_fields(root.sub("collocation", None),
+                                                       CollocationOptions))
+    else:
+        _check_retime_problem(root, objective, goal)
+        retime = RetimeOptions(**read_fields(root.sub("retime", None), RetimeOptions))
+
+    output = read_fields(root.sub("output", None), Problem)
+    rate = output.get("output_rate", default_of(Problem, "output_rate"))
+    too_many = None if duration is None else rows_problem(duration, rate)
+    if too_many:
+        root.error(f"{too_many} (lower output.rate)", "duration")
+
+    return Problem(
+        robot=robot, start=start, goal=goal, via=via, objective=objective,
+        duration=duration, limits=limits, scales=scales, method=method, path=path_points,
+        collocation=collocation, retime=retime, output_rate=float(rate), name=name,
+        source=str(path), obstacles=_read_obstacles(root),
+    )
+
+
+def with_options(problem: Problem, *, intervals: int | None = None, scheme: str | None = None,
+                 gridpoints: int | None = None, rate: float | None = None) -> Problem:
+    """A copy of ``problem`` with some solver or output options replaced (None: keep).
+
+    Each value passes the same check as in a scenario file; an error names the
+    command-line flag (``--intervals``, ...).
+
+    Raises:
+        InputError: an option is out of range.
+    """
+    given = {"intervals": intervals, "scheme": scheme, "gridpoints": gridpoints, "rate": rate}
+    changes: dict[str, dict[str, Any]] = {"collocation": {}, "retime": {}, "problem": {}}
+    flags: dict[str, str] = {}
+    for flag, value in given.items():
+        if value is not None:
+            owner, name = OVERRIDES[flag]
+            changes[owner][name] = float(value) if flag == "rate" else value
+            flags[name] = f"--{flag}"
+    collocation = replace_checked(problem.collocation, flags, **changes["collocation"])
+    retime = replace_checked(problem.retime, flags, **changes["retime"])
+    return replace_checked(problem, flags, collocation=collocation, retime=retime,
+                           **changes["problem"])
+
+
+# -- parts -----------------------------------------------------------------------------
+
+def _read_robot(root: Reader, path: Path) -> Robot:
+    ref = root.text("robot")
+    model_path = (path.parent / ref) if not Path(ref).is_absolute() else Path(ref)
+    if not ref.strip():
+        root.error("must name a model file", "robot")
+    if not model_path.exists():
+        root.error(f"model file '{ref}' not found (looked for {model_path.resolve()})", "robot")
+    if model_path.is_dir():
+        root.error(f"'{ref}' is a folder, not a model file", "robot")
+    model = load_model(model_path)
+    pay = root.sub("payload", None)
+    if pay is not None:
+        pay.check_keys(("mass", "position"))
+        payload = Payload(mass=pay.number("mass", nonnegative=True, high=1e4),
+                          position=pay.vector("position", 3, (0.0, 0.0, 0.0)))
+        model = dataclasses.replace(model, payload=payload)
+    return Robot(model)
+
+
+def _read_name(root: Reader, path: Path) -> str:
+    name = root.text("name", path.stem)
+    if not name.strip() or name in (".", "..") or any(c in name for c in "/\\\0\n"):
+        root.error("must be a non-empty name usable as a folder name (no slashes)", "name")
+    return name
+
+
+def _read_objective(root: Reader) -> Objective:
+    if not root.has("objective"):
+        return Objective.minimum_time()
+    value = root.raw("objective")
+    if isinstance(value, str):
+        kind = root.text("objective", choices=("minimum_time", "minimum_torque"))
+        return Objective.minimum_time() if kind == "minimum_time" else Objective.minimum_torque()
+    if not isinstance(value, dict):
+        root.error("must be minimum_time, minimum_torque or a mapping {time: W1, torque: W2}",
+                   "objective")
+    w = root.sub("objective")
+    w.check_keys(("time", "torque"))
+    time_w = w.number("time", 0.0, nonnegative=True, high=1e6)
+    torque_w = w.number("torque", 0.0, nonnegative=True, high=1e6)
+    if time_w == 0 and torque_w == 0:
+        root.error("at least one of the weights time and torque must be greater than zero",
+                   "objective")
+    return Objective(time_w, torque_w)
+
+
+def _check_retime_problem(root: Reader, objective: Objective, goal) -> None:
+    """What method retime cannot do (end velocities along the path are checked by it)."""
+    if objective.kind != "minimum_time":
+        root.error("method retime computes the minimum-time timing of a path; use "
+                   "objective: minimum_time", "objective")
+    if isinstance(goal, ToolTarget):
+        root.error("method retime needs a joint-space goal (positions), not a tool target",
+                   "goal")
+    if root.has("via") and root.data["via"] != []:
+        root.error("is not used by method retime (list the waypoints under 'path')", "via")
+    if root.has("collocation"):
+        root.error("is only used by method collocation", "collocation")
+
+
+def _read_obstacles(root: Reader) -> tuple[tuple[np.ndarray, float], ...]:
+    out = []
+    for i, item in enumerate(root.items("obstacles", [])):
+        ob = root.item_reader("obstacles", i, item)
+        ob.check_keys(("center", "radius"))
+        out.append((np.array(ob.vector("center", 3)), ob.number("radius", positive=True,
+                                                                  high=1e3)))
+    return tuple(out)
+
+
+__all__ = ["is_scenario", "load_scenario", "read_scenario", "with_options"]
