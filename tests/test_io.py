@@ -243,3 +243,51 @@ def test_a_symlinked_output_folder_stays_a_link(chula2, tmp_path):
     assert link.is_symlink() and link.resolve() == real.resolve()
     assert (real / "trajectory.csv").is_file()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["link", "real"]
+
+
+def test_meta_holds_the_limits_and_scales_planned_under(written, chula2):
+    """A problem built in code with the default scales: the model's limits, per joint."""
+    _, out, _, _ = written
+    meta = json.loads((out / "trajectory.json").read_text())["meta"]
+    assert meta["scales"] == {"velocity_scale": 1.0, "acceleration_scale": 1.0,
+                              "effort_scale": 1.0}
+    m = chula2.model
+    assert list(meta["limits"]) == list(chula2.joint_names)
+    for joint in m.joints:
+        assert meta["limits"][joint.name] == {
+            "lower": joint.limits.lower, "upper": joint.limits.upper,
+            "velocity": joint.limits.velocity, "acceleration": joint.limits.acceleration,
+            "effort": joint.limits.effort}
+
+
+CORE_EXCEPTIONS = {
+    # plan() also accepts a scenario path, for notebooks: it loads it lazily
+    "planning.py": {"planner.io.scenario"},
+    # planner.model.load_model and planner.robot.load_robot, kept for older scripts
+    "model.py": {"planner.io.model_file"},
+    "robot.py": {"planner.io.model_file"},
+}
+
+
+def test_the_core_does_not_import_the_file_layer():
+    """Imports flow one way: planner.io, planner.export, cli and viz sit on the core."""
+    import ast
+
+    package = ROOT / "planner"
+    outer = ("planner.io", "planner.export", "planner.cli", "planner.viz", "planner.scenario",
+             "planner.report")
+    core = [p for p in package.rglob("*.py")
+            if p.relative_to(package).parts[0] not in ("io", "export", "cli", "viz")
+            and p.name not in ("__init__.py", "scenario.py", "report.py")
+            or p.relative_to(package).parts[0] in ("collocation", "retime")]
+    assert len(core) > 30
+    for path in core:
+        rel = str(path.relative_to(package))
+        imported = set()
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and node.module:
+                imported.add(node.module)
+            elif isinstance(node, ast.Import):
+                imported.update(a.name for a in node.names)
+        wrong = {m for m in imported if m.startswith(outer)} - CORE_EXCEPTIONS.get(rel, set())
+        assert not wrong, f"{rel} imports {sorted(wrong)}"

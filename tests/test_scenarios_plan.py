@@ -263,3 +263,44 @@ def test_scenario_plans_as_shipped(name, tmp_path):
     spec = YAML(typ="safe").load((ROOT / "scenarios" / f"{name}.yaml").read_text())
     assert meta["collocation"]["intervals"] == spec["collocation"]["intervals"]
     assert all(u["worst"] <= 1.001 for u in meta["limit_usage"].values())
+
+
+SCALES = ("velocity_scale", "acceleration_scale", "effort_scale")
+
+
+def test_both_methods_are_planned_here():
+    methods = {YAML(typ="safe").load(p.read_text()).get("method", "collocation")
+               for p in SCENARIOS}
+    assert methods == {"collocation", "retime"}
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_meta_says_what_the_plan_is_safe_for(planned, name):
+    """meta.limits are the model file's limits times the scenario's scales (both read here
+    with ruamel), meta.scales the scales, meta.verification the solver's record; and the
+    samples keep within the limits the file states."""
+    p = planned(name)
+    meta = p.doc["meta"]
+    model_spec = YAML(typ="safe").load((ROOT / "scenarios" / p.spec["robot"]).read_text())
+    assert meta["scales"] == {key: _scale(p.spec, key) for key in SCALES}
+    assert list(meta["limits"]) == [j["name"] for j in model_spec["joints"]]
+    for joint in model_spec["joints"]:
+        given, written = joint["limits"], meta["limits"][joint["name"]]
+        assert (written["lower"], written["upper"]) == pytest.approx(
+            [_angle(x) for x in given["position"]], abs=1e-12)
+        assert written["velocity"] == pytest.approx(given["velocity"]
+                                                    * _scale(p.spec, "velocity_scale"))
+        assert written["effort"] == pytest.approx(given["effort"] * _scale(p.spec, "effort_scale"))
+        if "acceleration" in given:
+            assert written["acceleration"] == pytest.approx(
+                given["acceleration"] * _scale(p.spec, "acceleration_scale"))
+        else:
+            assert written["acceleration"] is None  # no bound (+inf is written as null)
+    assert isinstance(meta["verification"], dict) and meta["verification"]
+    names = [j["name"] for j in model_spec["joints"]]
+    for column, kind in ((p.qd, "velocity"), (p.tau, "effort")):
+        bound = np.array([meta["limits"][j][kind] for j in names])
+        assert np.all(np.abs(column) <= bound * TOL), kind
+    lower = np.array([meta["limits"][j]["lower"] for j in names])
+    upper = np.array([meta["limits"][j]["upper"] for j in names])
+    assert np.all(p.q >= lower - 1e-9) and np.all(p.q <= upper + 1e-9)
