@@ -115,6 +115,6 @@ def velocity_violation(qd: np.ndarray, model: RobotModel, limits: Limits
         if abs(qd[j]) > limits.velocity[j] * (1 + 1e-9):
             unit = "rad/s" if joint.is_revolute else "m/s"
             return j, (f"joint {joint.name} velocity {qd[j]:g} {unit} exceeds its limit "
-                       f"{limits.velocity[j]:g} {unit} (the velocity limit in force, after "
-                       "velocity_scale)")
+                       f"{limits.velocity[j]:g} {unit} (after velocity_scale); a target's velocity "
+                       "must be within the velocity limit")
     return None

@@ -24,6 +24,8 @@ from planner.model import (
 )
 from planner.robot import Robot
 
+MAX_PAYLOAD = 1e4  # [kg]: anything heavier is a typo
+
 _TOP_KEYS = ("name", "description", "convention", "gravity", "tool", "payload", "joints")
 _JOINT_KEYS = ("name", "type", "dh", "limits", "link", "friction", "armature")
 
@@ -66,14 +68,8 @@ def load_model(path: str | Path) -> RobotModel:
         tool_offset[:3, :3] = rpy_matrix(*tool.vector("rpy", 3, (0.0, 0.0, 0.0), angle=True))
         tool_axis = tool.text("approach_axis", "z", choices=AXES)
 
-    payload = Payload()
     pay = root.sub("payload", None)
-    if pay is not None:
-        pay.check_keys(("mass", "position"))
-        payload = Payload(
-            mass=pay.number("mass", 0.0, nonnegative=True),
-            position=pay.vector("position", 3, (0.0, 0.0, 0.0)),
-        )
+    payload = Payload() if pay is None else read_payload(pay)
 
     items = root.items("joints")
     if not items:
@@ -98,6 +94,15 @@ def load_model(path: str | Path) -> RobotModel:
         file_hash=hashlib.sha256(path.read_bytes()).hexdigest(),
         description=description,
     )
+
+
+def read_payload(r: Reader, *, mass: float | None = 0.0) -> Payload:
+    """A payload mapping ``{mass, position}`` (of a model file or a scenario); ``mass`` is
+    the default mass [kg], None when the key is required."""
+    r.check_keys(("mass", "position"))
+    return Payload(mass=r.number("mass", ... if mass is None else mass, nonnegative=True,
+                                 high=MAX_PAYLOAD),
+                   position=r.vector("position", 3, (0.0, 0.0, 0.0)))
 
 
 def _read_joint(r: Reader) -> Joint:
@@ -181,4 +186,4 @@ def load_robot(path: str | Path) -> Robot:
     return Robot(load_model(path))
 
 
-__all__ = ["load_model", "load_robot"]
+__all__ = ["load_model", "load_robot", "read_payload"]

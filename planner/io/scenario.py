@@ -31,12 +31,11 @@ from typing import Any
 import numpy as np
 
 from planner.errors import InputError
-from planner.io.model_file import load_model
+from planner.io.model_file import load_model, read_payload
 from planner.io.targets import read_path, read_target
 from planner.io.trajectory_files import rows_problem
 from planner.io.yaml_reader import Reader, load_yaml, read_fields
 from planner.limits import Limits, LimitScales
-from planner.model import Payload
 from planner.options import default_of, replace_checked
 from planner.problem import CollocationOptions, Objective, Problem, RetimeOptions, ToolTarget
 from planner.robot import Robot
@@ -161,10 +160,7 @@ def _read_robot(root: Reader, path: Path) -> Robot:
     model = load_model(model_path)
     pay = root.sub("payload", None)
     if pay is not None:
-        pay.check_keys(("mass", "position"))
-        payload = Payload(mass=pay.number("mass", nonnegative=True, high=1e4),
-                          position=pay.vector("position", 3, (0.0, 0.0, 0.0)))
-        model = dataclasses.replace(model, payload=payload)
+        model = dataclasses.replace(model, payload=read_payload(pay, mass=None))
     return Robot(model)
 
 
