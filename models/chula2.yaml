@@ -1,5 +1,5 @@
 # Chula 2: a 5-joint RRPRR arm (two revolute joints about vertical axes, a vertical
-# prismatic quill, a two-axis wrist), after chapter 2 of the thesis in shared/seed.
+# prismatic quill, a two-axis wrist), after chapter 2 of the arm's thesis.
 #
 # The DH structure (Table 2.1) is the chapter's. Every number below is an ASSUMED
 # NOMINAL VALUE: the chapter gives no link lengths, masses, inertias or limits. Edit them

@@ -11,7 +11,7 @@ Typical use::
 from planner.errors import InputError, NoSolutionError, PlannerError
 from planner.export import write_outputs
 from planner.io import load_model, load_robot, load_scenario, read_trajectory_json
-from planner.limits import Limits
+from planner.limits import Limits, LimitScales
 from planner.model import Joint, JointLimits, Payload, RobotModel
 from planner.planning import plan
 from planner.problem import (
@@ -34,6 +34,7 @@ __all__ = [
     "Joint",
     "JointLimits",
     "JointTarget",
+    "LimitScales",
     "LimitUsage",
     "Limits",
     "NoSolutionError",

@@ -10,13 +10,13 @@ from __future__ import annotations
 import numpy as np
 
 from planner.limits import Limits
+from planner.problem import SCHEMES as SCHEMES  # re-exported for the tests
 from planner.problem import CollocationOptions, JointTarget, Objective, Problem
 from planner.robot import Robot
 from planner.trajectory import Trajectory
 
 Q_START = np.zeros(5)
 Q_GOAL = np.array([1.5, -1.0, -0.15, 1.0, 0.5])
-SCHEMES = ("hermite_simpson", "trapezoidal")
 # name -> (objective, fixed duration or None)
 OBJECTIVES = {
     "minimum_time": (Objective.minimum_time(), None),

@@ -27,8 +27,8 @@ def write(tmp_path: Path, body: str, name: str = "s.yaml") -> Path:
 BASE = f"start: {{positions: [0, 0, 0, 0, 0]}}\ngoal: {{positions: {GOAL}}}\n"
 
 
-def test_design_contract_example_validates(tmp_path):
-    """The scenario of DESIGN.md's contract, keys and comments as written there."""
+def test_the_documented_example_with_every_contract_key_validates(tmp_path):
+    """The example scenario with every contract key, comments as the format shows them."""
     path = write(tmp_path, """\
 objective: minimum_time           # minimum_time | minimum_torque | {time: W1, torque: W2}
 duration: 1.5                     # fixed for minimum_torque; optional upper bound otherwise
