@@ -1,7 +1,8 @@
 """Settings of the collocation planner that a problem may override.
 
 Each is a field of ``problem.collocation`` (a
-:class:`~planner.problem.CollocationOptions`, which holds the defaults).
+:class:`~planner.problem.CollocationOptions`, which holds the defaults and ranges) that a
+scenario file does not set (its field declares no scenario key).
 
 - ``regularization``: weight [-] of the smoothing term added to minimum-time objectives
   (see :func:`planner.collocation.transcription.smoothing_weights`); 0 turns it off.
@@ -16,9 +17,11 @@ Each is a field of ``problem.collocation`` (a
 
 from __future__ import annotations
 
-from planner.problem import Problem
+from planner.options import fields_with_spec
+from planner.problem import CollocationOptions, Problem
 
-NAMES = ("regularization", "refine_rounds", "interior_bounds", "scale_objective")
+NAMES = tuple(name for name, spec in fields_with_spec(CollocationOptions).items()
+              if spec.key is None)
 
 
 def setting(problem: Problem, name: str):
