@@ -14,7 +14,7 @@ from typing import Literal, get_args
 import numpy as np
 
 from planner.limits import Limits, LimitScales
-from planner.options import option
+from planner.options import option, spec_of
 from planner.robot import Robot
 
 Scheme = Literal["hermite_simpson", "trapezoidal"]
@@ -22,6 +22,7 @@ Method = Literal["collocation", "retime"]
 SCHEMES: tuple[str, ...] = get_args(Scheme)
 METHODS: tuple[str, ...] = get_args(Method)
 MAX_DURATION = 3600.0  # [s]
+MAX_WEIGHT = 1e6  # of an objective term
 
 
 @dataclass(frozen=True, eq=False)
@@ -63,8 +64,18 @@ class Objective:
     fixed duration; anything else is a weighted objective.
     """
 
-    time_weight: float = 1.0
-    torque_weight: float = 0.0
+    time_weight: float = option(1.0, nonnegative=True, high=MAX_WEIGHT)
+    torque_weight: float = option(0.0, nonnegative=True, high=MAX_WEIGHT)
+
+    def problem(self) -> str | None:
+        """Why these weights make no objective (a sentence), or None."""
+        for name in ("time_weight", "torque_weight"):
+            reason = spec_of(Objective, name).problem(getattr(self, name))
+            if reason:
+                return f"the {name.replace('_', ' ')} {reason}"
+        if self.time_weight == 0 and self.torque_weight == 0:
+            return "at least one of the weights time and torque must be greater than zero"
+        return None
 
     @property
     def kind(self) -> str:

@@ -99,3 +99,17 @@ def test_the_limits_in_force_follow_the_scales(chula2):
                  m.effort_limits())
     given = Problem(chula2, q0, q0, limits=lim)
     assert given.limits is lim and given.scales is None
+
+
+@pytest.mark.parametrize("weights, reason", [
+    ((1.0, 0.0), None),
+    ((0.0, 2.5), None),
+    ((-1.0, 0.0), "the time weight must not be negative, got -1"),
+    ((1.0, float("inf")), "the torque weight must be a finite number, got inf"),
+    ((2e6, 0.0), "the time weight must be at most 1e+06, got 2e+06"),
+    ((0.0, 0.0), "at least one of the weights time and torque must be greater than zero"),
+])
+def test_objective_weights_have_one_check(weights, reason):
+    from planner.problem import Objective
+
+    assert Objective(*weights).problem() == reason

@@ -23,11 +23,9 @@ def validate(problem: Problem) -> None:
         raise InputError(f"needs at least {2 * phases} intervals (2 per phase), got "
                          f"{opts.intervals!r}", file=file, key="collocation.intervals")
     kind = problem.objective.kind
-    w = problem.objective
-    if not (np.isfinite(w.time_weight) and np.isfinite(w.torque_weight)) or min(
-            w.time_weight, w.torque_weight) < 0 or w.time_weight + w.torque_weight <= 0:
-        raise InputError("objective weights must be finite, non-negative and not both zero",
-                         file=file, key="objective")
+    wrong = problem.objective.problem()
+    if wrong:
+        raise InputError(wrong, file=file, key="objective")
     wrong = spec_of(Problem, "duration").problem(problem.duration)
     if wrong:
         raise InputError(wrong, file=file, key="duration")

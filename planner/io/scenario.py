@@ -34,9 +34,9 @@ from planner.errors import InputError
 from planner.io.model_file import load_model, read_payload
 from planner.io.targets import read_path, read_target
 from planner.io.trajectory_files import rows_problem
-from planner.io.yaml_reader import Reader, load_yaml, read_fields
+from planner.io.yaml_reader import Reader, load_yaml, read_fields, read_value
 from planner.limits import Limits, LimitScales
-from planner.options import default_of, replace_checked
+from planner.options import default_of, replace_checked, spec_of
 from planner.problem import CollocationOptions, Objective, Problem, RetimeOptions, ToolTarget
 from planner.robot import Robot
 
@@ -182,13 +182,14 @@ def _read_objective(root: Reader) -> Objective:
         root.error("must be minimum_time, minimum_torque or a mapping {time: W1, torque: W2}",
                    "objective")
     w = root.sub("objective")
-    w.check_keys(("time", "torque"))
-    time_w = w.number("time", 0.0, nonnegative=True, high=1e6)
-    torque_w = w.number("torque", 0.0, nonnegative=True, high=1e6)
-    if time_w == 0 and torque_w == 0:
-        root.error("at least one of the weights time and torque must be greater than zero",
-                   "objective")
-    return Objective(time_w, torque_w)
+    weights = {"time": "time_weight", "torque": "torque_weight"}  # a missing weight is 0
+    w.check_keys(weights)
+    objective = Objective(**{name: read_value(w, key, spec_of(Objective, name)) if w.has(key)
+                             else 0.0 for key, name in weights.items()})
+    wrong = objective.problem()
+    if wrong:
+        root.error(wrong, "objective")
+    return objective
 
 
 def _check_retime_problem(root: Reader, objective: Objective, goal) -> None:
