@@ -62,13 +62,13 @@ class Spec:
     def problem(self, value: Any) -> str | None:
         """Why ``value`` is not allowed (a sentence starting 'must' or naming it), or None."""
         if value is None:
-            return None if self.optional else f"must be {self._what()}, got nothing"
+            return None if self.optional else f"must be {self.describe()}, got nothing"
         if self.kind is int:
             if isinstance(value, bool) or not isinstance(value, int | np.integer):
-                return f"must be {self._what()}, got {value!r}"
+                return f"must be {self.describe()}, got {value!r}"
             if not (self.low is None or value >= self.low) or not (
                     self.high is None or value <= self.high):
-                return f"must be {self._what()}, got {value}"
+                return f"must be {self.describe()}, got {value}"
             return None
         if self.kind is float:
             if isinstance(value, bool) or not isinstance(value, int | float | np.number):
@@ -84,7 +84,8 @@ class Spec:
             return f"must be text, got {kind_of(value)}"
         return None if self.choices is None else choice_problem(value, self.choices)
 
-    def _what(self) -> str:
+    def describe(self) -> str:
+        """What the option takes, as words after 'must be'."""
         if self.kind is int and self.low is not None and self.high is not None:
             return f"an integer from {self.low:g} to {self.high:g}"
         return {int: "an integer", float: "a number", bool: "true or false"}.get(self.kind,

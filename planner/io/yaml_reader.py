@@ -335,9 +335,12 @@ def read_fields(r: Reader | None, cls: Any, *, check_keys: bool = True) -> dict[
 
 def read_value(r: Reader, key: str, spec: Any) -> Any:
     """The value under ``key`` checked by ``spec`` (YAML numbers of a float option may be
-    written as integers; text such as '1e3' gets the reader's own sentence)."""
+    written as integers; text such as '1e3' gets the reader's own sentence). A key written
+    with no value is an error even for an optional option: leave the key out instead."""
     value = r.raw(key)
-    if spec.kind is float and value is not None:
+    if value is None:
+        r.error(f"must be {spec.describe()}, got nothing", key)
+    if spec.kind is float:
         x = to_number(value)
         if x is None:
             r.error(f"must be {number_problem(value)}", key)
