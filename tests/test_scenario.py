@@ -151,6 +151,8 @@ BAD = [
     (BASE + "collocation: {intervals: 1}\n", r"intervals: must be an integer from 2", 4),
     (BASE + "collocation: {intervals: 20.5}\n", r"intervals: must be an integer", 4),
     (BASE + "collocation: {scheme: simpson}\n", r"scheme: 'simpson' is not one of", 4),
+    (BASE + "method: retime\nretime: {gridpoints: }\n",
+     r"retime\.gridpoints: must be an integer from 2 to 20000, got nothing", 5),
     (BASE + "output: {rate: 0}\n", r"output\.rate: must be greater than zero", 4),
     (BASE + "output: {rate: 1e9}\n", r"output\.rate: must be at most", 4),
     ("start: {positions: [0, 0, 0, 0, 0]}\ngoal: {tool_position: [0.4, 0, 0.2], "
