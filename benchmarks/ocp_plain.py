@@ -15,7 +15,7 @@ import time
 import casadi as ca
 import numpy as np
 
-from planner.collocation.hermite_simpson import HermiteSimpson
+from planner.collocation.schemes.hermite_simpson import HermiteSimpson
 from planner.limits import Limits
 from planner.robot import Robot
 from planner.trajectory import Trajectory

@@ -1,25 +1,35 @@
 """One entry point for planning a problem: dispatch to the method, add the baseline.
 
 :func:`plan` returns a :class:`~planner.result.PlanResult` in every case where the
-problem is well formed, including when it has no solution (``success`` False, with a
-message that says why); the CLI turns that into exit status 3.
+problem is well formed, including when it has no solution (``success`` False, a
+:class:`~planner.result.Status` and a message that says why); the CLI turns that into
+exit status 3. Only malformed input raises (:class:`~planner.errors.InputError`).
+The methods are the entries of :data:`METHODS`: a name and a function
+``solve(problem, *, progress) -> PlanResult`` (each runs its method object,
+:class:`~planner.collocation.CollocationSolve` or :class:`~planner.retime.RetimeSolve`).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import importlib
 import os
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from planner.errors import NoSolutionError, PlannerError
+from planner import collocation, retime
+from planner.collocation.diagnose import gravity_overloads
+from planner.errors import PlannerError
 from planner.problem import Objective, Problem, ToolTarget
-from planner.result import PlanResult
+from planner.result import PlanResult, Status
 
 BASELINE_METHOD = "toppra_straight_line"
+
+METHODS: dict[str, Callable[..., PlanResult]] = {
+    "collocation": collocation.solve,
+    "retime": retime.solve,
+}
 
 
 def plan(problem: Problem | str | os.PathLike, *,
@@ -44,22 +54,12 @@ def plan(problem: Problem | str | os.PathLike, *,
         problem = load_scenario(problem)
     unreachable = reach_failure(problem)
     if unreachable:
-        return PlanResult(success=False, status="unreachable", message=unreachable,
+        return PlanResult(success=False, status=Status.UNREACHABLE, message=unreachable,
                           problem=problem, method=problem.method)
-    module = "planner.collocation" if problem.method == "collocation" else "planner.retime"
-    solver = importlib.import_module(module)
-    try:
-        result = solver.solve(problem, progress=progress)
-    except NoSolutionError as exc:
-        if isinstance(exc.result, PlanResult):
-            result = exc.result
-            result.success = False
-            result.message = result.message or exc.reason
-        else:
-            result = PlanResult(success=False, status="failed", message=exc.reason,
-                                problem=problem, method=problem.method)
+    solve = METHODS[problem.method]
+    result = solve(problem, progress=progress)
     if not result.success:
-        hint = gravity_hint(problem) or duration_hint(problem, solver, result)
+        hint = gravity_hint(problem) or duration_hint(problem, solve, result)
         if hint and "gravity" not in result.message:
             result.message = f"{result.message.rstrip('.')}; {hint}"
         return result
@@ -68,15 +68,16 @@ def plan(problem: Problem | str | os.PathLike, *,
     return result
 
 
-def duration_hint(problem: Problem, solver, failed: PlanResult) -> str:
+def duration_hint(problem: Problem, solve: Callable[..., PlanResult],
+                  failed: PlanResult) -> str:
     """When a collocation plan with a duration (a bound, or fixed for minimum torque)
     fails, plan the fastest motion without it: if that one takes longer, the duration is
     what makes the problem infeasible, and the hint says so."""
     if problem.method != "collocation" or problem.duration is None \
-            or failed.status == "limits_between_points":
+            or failed.status == Status.LIMITS_BETWEEN_POINTS:
         return ""
     free = dataclasses.replace(problem, duration=None, objective=Objective.minimum_time())
-    fastest = solver.solve(free)
+    fastest = solve(free)
     if fastest.success and fastest.duration > problem.duration:
         return (f"the duration {problem.duration:g} s is too short: the fastest motion "
                 f"within the limits takes {fastest.duration:.4g} s")
@@ -99,8 +100,6 @@ def compute_baseline(result: PlanResult) -> dict[str, Any]:
         return out
     if problem.via:
         out["note"] = "the straight line skips the via points"
-    from planner.retime import straight_line
-
     traj = result.trajectory
     limits = problem.limits
     q_start = np.asarray(problem.start.positions, float)
@@ -111,15 +110,12 @@ def compute_baseline(result: PlanResult) -> dict[str, Any]:
         out["error"] = "the plan ends where it starts: there is no straight line to time"
         return out
     try:
-        base = straight_line(problem.robot, q_start, q_final, limits, problem.retime)
-    except NoSolutionError as exc:
-        out["error"] = exc.reason
-        return out
+        base = retime.straight_line(problem.robot, q_start, q_final, limits, problem.retime)
     except PlannerError as exc:
         out["error"] = str(exc)
         return out
     if not base.success or base.trajectory is None:
-        out["error"] = base.message or base.status
+        out["error"] = base.message or str(base.status)
         return out
     d = base.trajectory.duration
     out["duration"] = d
@@ -165,10 +161,8 @@ def reach_failure(problem: Problem) -> str:
 def gravity_hint(problem: Problem) -> str:
     """A sentence naming a joint that cannot hold the arm still at the start or goal
     within its effort limit (a likely cause of a failure), else ''."""
-    from planner.collocation.diagnose import gravity_overloads
-
     overloads = gravity_overloads(problem)
     return f"{overloads[0]} (effort_scale too low?)" if overloads else ""
 
 
-__all__ = ["compute_baseline", "gravity_hint", "plan", "reach_failure", "reach_radius"]
+__all__ = ["METHODS", "compute_baseline", "gravity_hint", "plan", "reach_failure", "reach_radius"]

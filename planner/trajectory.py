@@ -3,101 +3,18 @@
 Every planner method returns a :class:`Trajectory`: joint positions, velocities and
 accelerations as piecewise polynomials over the mesh (each method provides the
 interpolant that agrees with its own equations), and efforts from the robot's inverse
-dynamics of the interpolated motion.
+dynamics of the interpolated motion. Its limits are checked by :mod:`planner.check`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from scipy.interpolate import PPoly
 
-from planner.limits import KINDS, Limits
+from planner.check import PER_INTERVAL, LimitUsage, check_trajectory, compute_limit_usage
+from planner.limits import Limits
 from planner.robot import Robot
-
-
-@dataclass(frozen=True, eq=False)
-class Samples:
-    """A trajectory at given times.
-
-    Attributes:
-        t: times [s], shape (N,).
-        q, qd, qdd: positions, velocities, accelerations, shape (N, n) [SI].
-        tau: efforts rnea(q, qd, qdd), shape (N, n) [N m or N].
-    """
-
-    t: np.ndarray
-    q: np.ndarray
-    qd: np.ndarray
-    qdd: np.ndarray
-    tau: np.ndarray
-
-
-@dataclass(frozen=True, eq=False)
-class LimitUsage:
-    """How close each joint comes to each limit, as a fraction of the limit.
-
-    Position usage is ``max |q - mid| / half-range`` (1 at a bound); the others are
-    ``max |x| / bound`` (0 where a joint has no bound). Values above 1 are violations.
-
-    Attributes:
-        usage: kind -> shape (n,) fraction, for kind in position, velocity,
-            acceleration, effort.
-        at_time: kind -> shape (n,) time [s] where each maximum occurs.
-        samples_per_interval: density of the grid the check used.
-    """
-
-    usage: dict[str, np.ndarray]
-    at_time: dict[str, np.ndarray]
-    samples_per_interval: int
-
-    @property
-    def worst_per_joint(self) -> np.ndarray:
-        """Largest usage over the kinds, per joint, shape (n,)."""
-        return np.max(np.vstack([self.usage[k] for k in KINDS]), axis=0)
-
-    @property
-    def worst(self) -> float:
-        return float(np.max(self.worst_per_joint))
-
-    def worst_kind_per_joint(self) -> list[str]:
-        stack = np.vstack([self.usage[k] for k in KINDS])
-        return [KINDS[i] for i in np.argmax(stack, axis=0)]
-
-    def as_dict(self, joint_names: tuple[str, ...]) -> dict:
-        """JSON-ready {joint: {kind: usage, ..., 'worst': usage, 'worst_kind': kind}}."""
-        kinds = self.worst_kind_per_joint()
-        out = {}
-        for j, name in enumerate(joint_names):
-            entry = {k: float(self.usage[k][j]) for k in KINDS}
-            entry["worst"] = float(self.worst_per_joint[j])
-            entry["worst_kind"] = kinds[j]
-            out[name] = entry
-        return out
-
-
-def usage_fractions(samples: Samples, limits: Limits) -> dict[str, np.ndarray]:
-    """Each sample's usage of each limit, kind -> shape (N, n) fractions (see
-    :class:`LimitUsage` for the definitions)."""
-    mid = 0.5 * (limits.upper + limits.lower)
-    half = 0.5 * (limits.upper - limits.lower)
-    return {
-        "position": np.abs(samples.q - mid) / half,
-        "velocity": np.abs(samples.qd) / limits.velocity,
-        "acceleration": np.where(
-            np.isfinite(limits.acceleration), np.abs(samples.qdd) / limits.acceleration, 0.0
-        ),
-        "effort": np.abs(samples.tau) / limits.effort,
-    }
-
-
-def compute_limit_usage(samples: Samples, limits: Limits, samples_per_interval: int) -> LimitUsage:
-    """Usage of every limit over the given samples."""
-    values = usage_fractions(samples, limits)
-    usage = {k: v.max(axis=0) for k, v in values.items()}
-    at_time = {k: samples.t[np.argmax(v, axis=0)] for k, v in values.items()}
-    return LimitUsage(usage, at_time, samples_per_interval)
+from planner.samples import Samples
 
 
 class Trajectory:
@@ -187,10 +104,10 @@ class Trajectory:
         t = (nodes[:-1, None] + np.diff(nodes)[:, None] * s[None, :]).ravel()
         return np.append(t, nodes[-1])
 
-    def limit_usage(self, limits: Limits, per_interval: int = 20) -> LimitUsage:
-        """Worst usage of each limit on a dense grid (``per_interval`` per node interval)."""
-        samples = self.evaluate(self.dense_times(per_interval))
-        return compute_limit_usage(samples, limits, per_interval)
+    def limit_usage(self, limits: Limits, per_interval: int = PER_INTERVAL) -> LimitUsage:
+        """Worst usage of each joint limit on the check's dense grid
+        (:mod:`planner.check`: ``per_interval + 1`` samples per interval, ends included)."""
+        return check_trajectory(self, limits, per_interval=per_interval).limit_usage()
 
     def effort_integral(self, effort_limits, points_per_interval: int = 8) -> float:
         r"""``\int_0^T \sum_i (tau_i(t) / effort_i)^2 dt`` [s], the minimum-torque objective,
@@ -211,3 +128,6 @@ class Trajectory:
     def __repr__(self) -> str:
         return (f"Trajectory({self.robot.name!r}, duration={self.duration:.6g} s, "
                 f"scheme={self.scheme!r}, intervals={self.intervals})")
+
+
+__all__ = ["LimitUsage", "Samples", "Trajectory", "compute_limit_usage"]

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from scipy.interpolate import BPoly, PPoly
 
-from planner.collocation.hermite_simpson import HermiteSimpson
-from planner.collocation.trapezoidal import Trapezoidal
+from planner.collocation.schemes.hermite_simpson import HermiteSimpson
+from planner.collocation.schemes.trapezoidal import Trapezoidal
 
 
 def random_intervals(seed: int, count: int = 50):

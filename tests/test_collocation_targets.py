@@ -19,9 +19,9 @@ from collocation_cases import (
 )
 
 from planner.collocation import solve
-from planner.collocation.blocks import local_derivatives
-from planner.collocation.compiled import compiled_kernel, library
-from planner.collocation.kernels import NAMES, build_kernels
+from planner.collocation.nlp.blocks import local_derivatives
+from planner.collocation.nlp.compiled import compiled_kernel, library
+from planner.collocation.nlp.kernels import NAMES, build_kernels
 from planner.errors import InputError
 from planner.limits import Limits
 from planner.model import Payload

@@ -17,9 +17,11 @@ from retime_cases import (
     toppra_reference,
 )
 
-from planner.errors import InputError, NoSolutionError
+from planner.check import TOLERANCE
+from planner.errors import InputError
 from planner.limits import Limits
 from planner.problem import JointTarget, Objective, Problem, RetimeOptions, ToolTarget
+from planner.result import Status
 from planner.retime import retime_waypoints, solve, straight_line
 from planner.retime.coefficients import compute_coefficients
 from planner.retime.path import build_path, make_gridpoints
@@ -89,7 +91,7 @@ def test_velocity_limited_line_matches_the_trapezoid(chula2):
     assert res.success and res.scheme == "toppra" and res.intervals == 200
     assert res.objective == pytest.approx(1 / V + V / A, rel=2e-3)
     usage = res.trajectory.limit_usage(limits, per_interval=50)
-    assert usage.worst <= 1.0
+    assert usage.worst <= 1.0 + TOLERANCE
     assert usage.usage["velocity"][int(np.argmin(limits.velocity / dq))] > 0.999
 
 
@@ -109,7 +111,7 @@ def test_torque_limited_single_joint_matches_bang_bang(chula2):
     res = straight_line(chula2, q0, q1, limits, RetimeOptions(gridpoints=201))
     assert res.objective == pytest.approx(2 * np.sqrt(1.2 * M11 / effort[0]), rel=2e-3)
     usage = res.trajectory.limit_usage(limits, per_interval=50)
-    assert usage.worst <= 1.0
+    assert usage.worst <= 1.0 + TOLERANCE
     assert usage.usage["effort"][0] > 0.999
     assert usage.usage["velocity"][0] < 0.99
 
@@ -137,7 +139,7 @@ def test_coulomb_friction_costs_what_toppra_dry_friction_costs(chula_friction):
     t_ref = toppra_reference(robot, wp, limits, 201)
     res = retime_waypoints(robot, wp, limits, RetimeOptions(gridpoints=201))
     assert t_ref * (1 - 1e-6) <= res.duration <= t_ref * 1.02
-    assert res.trajectory.limit_usage(limits, per_interval=50).worst <= 1.0
+    assert res.trajectory.limit_usage(limits, per_interval=50).worst <= 1.0 + TOLERANCE
 
 
 # -- the trajectory: on the path, consistent, within limits ----------------------------------
@@ -150,8 +152,8 @@ def test_curved_paths_respect_every_limit_on_the_dense_grid(robots, name, seed):
     res = retime_waypoints(robot, wp, limits)
     traj = res.trajectory
     for per in (20, 50):
-        assert traj.limit_usage(limits, per_interval=per).worst <= 1.0
-    assert res.limit_usage.worst <= 1.0 and res.objective == traj.duration
+        assert traj.limit_usage(limits, per_interval=per).worst <= 1.0 + TOLERANCE
+    assert res.limit_usage.worst <= 1.0 + TOLERANCE and res.objective == traj.duration
     assert res.notes and "gridpoints" in res.notes[0]
     # it passes through every waypoint, at rest at both ends
     q_nodes = traj.evaluate(traj.node_times).q
@@ -201,7 +203,7 @@ def test_friction_is_respected_and_used(chula_friction):
     samples = traj.evaluate(traj.dense_times(40))
     tau = pin_rnea(robot, samples.q, samples.qd, samples.qdd)
     assert np.allclose(samples.tau, tau, atol=1e-9)
-    assert np.max(np.abs(tau) / limits.effort) <= 1.0
+    assert np.max(np.abs(tau) / limits.effort) <= 1.0 + TOLERANCE
     assert np.max(np.abs(tau[:, 0])) / limits.effort[0] > 0.99
     plain = straight_line(robot, Q_START, Q_GOAL, limits_with(limits, effort=limits.effort * 50))
     assert res.duration > plain.duration  # the effort limit binds with friction
@@ -214,7 +216,7 @@ def test_end_speeds_give_the_requested_velocities(chula2):
     ends = res.trajectory.evaluate([0.0, res.duration])
     assert np.allclose(ends.qd[0], 0.5 * (Q_GOAL - Q_START), atol=1e-9)
     assert np.allclose(ends.qd[1], 0.3 * (Q_GOAL - Q_START), atol=1e-9)
-    assert res.trajectory.limit_usage(limits).worst <= 1.0
+    assert res.trajectory.limit_usage(limits).worst <= 1.0 + TOLERANCE
 
 
 def test_solve_maps_velocities_along_the_tangent(chula2):
@@ -233,8 +235,9 @@ def test_solve_maps_velocities_along_the_tangent(chula2):
         solve(replace(problem, goal=ToolTarget(np.array([0.3, 0.2, 0.3]))))
     with pytest.raises(InputError, match="minimum_time"):
         solve(replace(problem, objective=Objective.minimum_torque(), duration=2.0))
-    with pytest.raises(NoSolutionError, match="duration bound"):
-        solve(replace(problem, duration=0.1))
+    slow = solve(replace(problem, duration=0.1))
+    assert not slow.success and slow.status == Status.INFEASIBLE
+    assert "duration bound" in slow.message
 
 
 def test_viscous_rows_bound_the_viscous_term_from_both_sides(chula_friction):

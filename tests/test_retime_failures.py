@@ -12,13 +12,22 @@ import pytest
 from retime_cases import Q_GOAL, Q_START, limits_with, oracle
 
 from planner.collocation import solve as solve_collocation
-from planner.errors import InputError, NoSolutionError
+from planner.errors import InputError
 from planner.limits import Limits
 from planner.problem import CollocationOptions, JointTarget, Problem, RetimeOptions
+from planner.result import Status
 from planner.retime import retime_waypoints, straight_line
 from planner.robot import Robot
 
 # -- failures say why ------------------------------------------------------------------------
+
+def no_timing(result, pattern: str):
+    """``result`` is a failed plan (no exception: a problem without a timing is well
+    formed) whose status is infeasible and whose message matches ``pattern``."""
+    assert not result.success and result.status == Status.INFEASIBLE, result.status
+    assert re.search(pattern, result.message), result.message
+    return result
+
 
 def test_gravity_beyond_the_effort_limit_names_d3(chula2):
     """The quill carries links 3-5 (1.9 kg, 18.6 N): with d3's limit at 15 N no timing
@@ -28,9 +37,9 @@ def test_gravity_beyond_the_effort_limit_names_d3(chula2):
     effort[2] = 15.0
     limits = limits_with(base, effort=effort)
     for goal in (Q_GOAL, np.array([1.0, 0, 0, 0, 0])):
-        with pytest.raises(NoSolutionError, match=r"d3.*above its effort limit 15 N") as err:
-            straight_line(chula2, Q_START, goal, limits)
-        assert "s = 0.0000" in err.value.reason
+        res = no_timing(straight_line(chula2, Q_START, goal, limits),
+                        r"d3.*above its effort limit 15 N")
+        assert "s = 0.0000" in res.message
 
 
 def test_gravity_failure_part_way_names_the_place(chula2):
@@ -43,9 +52,9 @@ def test_gravity_failure_part_way_names_the_place(chula2):
     limits = limits_with(base, effort=effort)
     q0 = np.array([0.3, 0.2, -0.1, 0.4, 1.5])
     q1 = np.array([0.3, 0.2, -0.1, 0.4, 0.0])
-    with pytest.raises(NoSolutionError, match="joint q5") as err:
-        straight_line(chula2, q0, q1, limits, RetimeOptions(gridpoints=101))
-    s_reported = float(re.search(r"s = ([0-9.]+)", err.value.reason).group(1))
+    res = no_timing(straight_line(chula2, q0, q1, limits, RetimeOptions(gridpoints=101)),
+                    "joint q5")
+    s_reported = float(re.search(r"s = ([0-9.]+)", res.message).group(1))
     pm, data = oracle(chula2)
     s = np.linspace(0, 1, 2001)
     g5 = [abs(pin.computeGeneralizedGravity(pm, data, q0 + si * (q1 - q0))[4]) for si in s]
@@ -61,18 +70,17 @@ def test_friction_above_the_effort_limit_names_the_joint(chula2):
                    for j in chula2.model.joints)
     robot = Robot(replace(chula2.model, joints=joints))
     limits = Limits.from_model(robot.model)
-    with pytest.raises(NoSolutionError, match=r"s = 0\.0000.*effort limit of q1"):
-        straight_line(robot, Q_START, Q_GOAL, limits)
+    no_timing(straight_line(robot, Q_START, Q_GOAL, limits), r"s = 0\.0000.*effort limit of q1")
     q1_still = Q_GOAL * np.array([0, 1, 1, 1, 1])
     assert straight_line(robot, Q_START, q1_still, limits).success
 
 
 def test_end_speed_out_of_reach_names_the_binding_limit(chula2):
     limits = Limits.from_model(chula2.model, acceleration_scale=0.01)
-    with pytest.raises(NoSolutionError, match="acceleration limit of q1"):
-        straight_line(chula2, Q_START, Q_GOAL, limits, RetimeOptions(end_speed=1.9))
-    with pytest.raises(NoSolutionError, match="velocity limit 3"):
-        straight_line(chula2, Q_START, Q_GOAL, limits, RetimeOptions(start_speed=5.0))
+    no_timing(straight_line(chula2, Q_START, Q_GOAL, limits, RetimeOptions(end_speed=1.9)),
+              "acceleration limit of q1")
+    no_timing(straight_line(chula2, Q_START, Q_GOAL, limits, RetimeOptions(start_speed=5.0)),
+              "velocity limit 3")
 
 
 def test_malformed_paths_are_input_errors(chula2):

@@ -2,7 +2,7 @@
 
 :class:`PointFactors` holds, per collocation point and joint, the fraction of each limit
 that the NLP enforces there (1 by default; below 1 where the check between points asked
-for a margin, see :mod:`planner.collocation.refine`).
+for a margin, see :meth:`PointFactors.tighten` and :mod:`planner.check`).
 """
 
 from __future__ import annotations
@@ -11,8 +11,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.collocation.structure import Layout
-from planner.collocation.transcription import BuiltNLP, smoothing_weights
+from planner import check as between_points
+from planner.check import Check
+from planner.collocation.nlp.structure import Layout
+from planner.collocation.nlp.transcription import BuiltNLP, smoothing_weights
 from planner.problem import JointTarget, Problem, ToolTarget
 
 T_MIN = 1e-3  # shortest phase [s]
@@ -37,6 +39,37 @@ class PointFactors:
         n, N = layout.n, layout.N
         M = N if layout.midpoints else 0
         return cls({k: np.ones((N + 1, n)) for k in KINDS}, {k: np.ones((M, n)) for k in KINDS})
+
+    def tighten(self, check: Check, midpoints: bool, margin: float) -> int:
+        """Lower the fractions at the collocation points of every interval where
+        ``check`` found a joint limit exceeded by more than its tolerance (in place).
+
+        For an interval j where a limit reaches usage u between its points while its
+        collocation points (nodes j and j+1, and its midpoint) reach p, the fraction of
+        that limit enforced at those points becomes at most the kind's
+        ``tightened(p, u, margin)`` (``p (1 - margin) / u``: the excess between points
+        is taken to scale with the values at the points).
+
+        Returns:
+            The number of (interval, joint, kind) entries tightened.
+        """
+        per = check.per_interval
+        points = [0, per // 2, per] if midpoints else [0, per]
+        count = 0
+        for name in KINDS:
+            over = check.over(name)
+            if not np.any(over):
+                continue
+            u = check.usage(name)
+            new = between_points.kind(name).tightened(check.at_samples(name, points), u, margin)
+            node = self.node[name]
+            for j, i in zip(*np.nonzero(over), strict=True):
+                node[j, i] = min(node[j, i], new[j, i])
+                node[j + 1, i] = min(node[j + 1, i], new[j, i])
+                if midpoints:
+                    self.mid[name][j, i] = min(self.mid[name][j, i], new[j, i])
+                count += 1
+        return count
 
 
 @dataclass

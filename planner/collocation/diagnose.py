@@ -8,12 +8,17 @@ limit, when, by how much).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from planner.collocation.bounds import NumericNLP
+from planner.collocation.nlp.transcription import BuiltNLP
 from planner.collocation.solution import Solution
-from planner.collocation.transcription import BuiltNLP
 from planner.problem import JointTarget, Problem, ToolTarget
+
+if TYPE_CHECKING:  # annotation only: the method object calls this module
+    from planner.collocation.method import Attempt
 
 STATUS_WORDS = {
     "Infeasible_Problem_Detected": "IPOPT found the constraints infeasible",
@@ -44,9 +49,9 @@ def gravity_overloads(problem: Problem) -> list[str]:
     return out
 
 
-def failure_message(problem: Problem, built: BuiltNLP, status: str, x: np.ndarray,
-                    g: np.ndarray, numeric: NumericNLP, sol: Solution) -> str:
-    """One sentence (or two) on why the solve failed."""
+def failure_message(problem: Problem, built: BuiltNLP, attempt: Attempt) -> str:
+    """One sentence (or two) on why the solve ``attempt`` failed."""
+    status, g, numeric, sol = attempt.status, attempt.g, attempt.numeric, attempt.solution
     head = STATUS_WORDS.get(status, f"IPOPT returned {status}")
     reasons = gravity_overloads(problem)
     lay = built.layout

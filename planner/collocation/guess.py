@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.collocation.ik import solve_ik
-from planner.collocation.structure import Layout
+from planner.collocation.nlp.structure import Layout
 from planner.limits import Limits
 from planner.problem import JointTarget, Problem, ToolTarget
 from planner.robot import Robot

@@ -9,11 +9,10 @@ per model, from a few deterministic starting points.
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import casadi as ca
 import numpy as np
 
+from planner import caches
 from planner.collocation.bounds import axis_frame
 from planner.dynamics import tool_transform_expr
 from planner.model import RobotModel
@@ -24,7 +23,7 @@ _OPTIONS = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
             "ipopt.tol": 1e-10, "ipopt.max_iter": 200}
 
 
-@lru_cache(maxsize=16)
+@caches.memoize("collocation.ik", 16)
 def _ik_solver(model: RobotModel, with_axis: bool) -> ca.Function:
     n = model.n
     q = ca.SX.sym("q", n)

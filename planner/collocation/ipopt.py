@@ -19,7 +19,24 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from planner.collocation.transcription import BuiltNLP
+from planner.collocation.nlp.transcription import BuiltNLP
+from planner.result import Status
+
+# IPOPT's return statuses that count as a solution, and the plan status of the others
+SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+_STATUS = {
+    "Infeasible_Problem_Detected": Status.INFEASIBLE,
+    "Maximum_Iterations_Exceeded": Status.ITERATION_LIMIT,
+    "Maximum_CpuTime_Exceeded": Status.ITERATION_LIMIT,
+    "Maximum_WallTime_Exceeded": Status.ITERATION_LIMIT,
+}
+
+
+def status_of(ipopt_status: str) -> Status:
+    """The plan status of an IPOPT return status."""
+    if ipopt_status in SUCCESS:
+        return Status.SOLVED
+    return _STATUS.get(ipopt_status, Status.SOLVER_FAILED)
 
 BASE_OPTIONS = {
     "print_time": False,

@@ -14,9 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.collocation.guess import mesh_times
-from planner.collocation.scaling import Scales
+from planner.collocation.nlp.scaling import Scales
+from planner.collocation.nlp.structure import Layout
 from planner.collocation.schemes import Scheme
-from planner.collocation.structure import Layout
 from planner.robot import Robot
 from planner.trajectory import Trajectory
 

@@ -3,15 +3,15 @@
 A path through joint waypoints (:mod:`planner.retime.path`) gets its time-optimal timing
 under the joint velocity, acceleration and effort limits, the efforts from the project's
 Newton-Euler dynamics, friction included (:mod:`planner.retime.coefficients`). The result
-is the exact trajectory ``q(t) = q(s(t))`` (:mod:`planner.retime.profile`), checked on a
-dense grid and re-solved with tightened limits until it respects every limit between
-gridpoints too (:mod:`planner.retime.timing`). Failures raise
-:class:`~planner.errors.NoSolutionError` naming the joint and the place
-(:mod:`planner.retime.diagnose`).
+is the exact trajectory ``q(s(t))`` (:mod:`planner.retime.profile`), checked between
+gridpoints by :mod:`planner.check` and re-solved with tightened limits until it passes
+(the method object :class:`~planner.retime.method.RetimeSolve`). When no timing exists
+the result says why, naming the joint and the place (:mod:`planner.retime.diagnose`);
+only malformed input raises (:class:`~planner.errors.InputError`).
 
 Entry points: :func:`retime_waypoints`, :func:`straight_line` (the baseline beside every
 minimum-time plan, and the collocation's warm start) and :func:`solve` (``method:
-retime`` problems).
+retime`` problems); each returns a :class:`~planner.result.PlanResult`.
 """
 
 from __future__ import annotations
@@ -20,37 +20,15 @@ from collections.abc import Callable
 
 import numpy as np
 
-from planner.errors import InputError, NoSolutionError
+from planner.errors import InputError
 from planner.limits import Limits
 from planner.problem import JointTarget, Problem, RetimeOptions, ToolTarget
-from planner.result import PlanResult
+from planner.result import PlanResult, Status
+from planner.retime.method import RetimeSolve
 from planner.retime.path import JointPath, build_path
-from planner.retime.timing import DENSE, time_path
 from planner.robot import Robot
 
 DEFAULT_OPTIONS = RetimeOptions()  # frozen: safe to share as a default
-
-
-def _result(robot: Robot, path: JointPath, limits: Limits, sd_start: float, sd_end: float,
-            options: RetimeOptions, problem: Problem, notes: list[str],
-            progress: Callable[[dict], None] | None) -> PlanResult:
-    timing = time_path(robot, path, limits, gridpoints=options.gridpoints, sd_start=sd_start,
-                       sd_end=sd_end, progress=progress)
-    traj = timing.trajectory
-    intervals = len(timing.gridpoints) - 1
-    return PlanResult(
-        success=True, status="Ok",
-        message=(f"time-optimal timing of {len(path.waypoints)} waypoints: "
-                 f"{traj.duration:.6g} s ({intervals} TOPPRA intervals)"),
-        problem=problem, method="retime", trajectory=traj, objective=traj.duration,
-        iterations=timing.solves, build_time=timing.build_time, solve_time=timing.solve_time,
-        scheme="toppra", intervals=intervals, limit_usage=timing.usage,
-        verification={"dense_worst_usage": timing.usage.worst,
-                      "dense_samples_per_interval": DENSE,
-                      "dense_grid": "every interval's both ends and its interior",
-                      "solves": timing.solves,
-                      "start_speed": sd_start, "end_speed": sd_end},
-        notes=notes + timing.notes)
 
 
 def _speed(name: str, value: float) -> float:
@@ -80,7 +58,8 @@ def retime_waypoints(robot: Robot, waypoints, limits: Limits,
 
     Raises:
         InputError: malformed waypoints (shape, range, zero length) or options.
-        NoSolutionError: no timing exists; the message names the joint and the place.
+    A path that has no timing gives a failed result (``status`` infeasible) whose
+    message names the joint and the place.
     """
     path, notes = build_path(waypoints, limits, robot.joint_names)
     sd_start = _speed("start_speed", options.start_speed)
@@ -90,7 +69,9 @@ def retime_waypoints(robot: Robot, waypoints, limits: Limits,
         problem = Problem(robot, JointTarget(wp[0]), JointTarget(wp[-1]), limits=limits,
                           method="retime", path=tuple(wp[1:-1]), retime=options,
                           name="retime")
-    return _result(robot, path, limits, sd_start, sd_end, options, problem, notes, progress)
+    return RetimeSolve(problem, path, sd_start=sd_start, sd_end=sd_end,
+                       gridpoints=options.gridpoints, notes=notes, limits=limits,
+                       progress=progress).run()
 
 
 def straight_line(robot: Robot, q_start, q_goal, limits: Limits,
@@ -137,7 +118,10 @@ def solve(problem: Problem, *, progress: Callable[[dict], None] | None = None) -
     Raises:
         InputError: a tool-space goal, via points, a non-minimum-time objective, a
             velocity off the path tangent, or a malformed path.
-        NoSolutionError: no timing exists, or it is longer than ``problem.duration``.
+
+    Returns:
+        The result; failed (``status`` infeasible) when no timing exists or the fastest
+        is longer than ``problem.duration``.
     """
     if isinstance(problem.goal, ToolTarget):
         raise InputError("method retime needs a joint-space goal (positions), not a tool "
@@ -157,14 +141,15 @@ def solve(problem: Problem, *, progress: Callable[[dict], None] | None = None) -
     path, notes = build_path(waypoints, problem.limits, problem.robot.joint_names)
     sd_start = _end_speed(path, problem.start, problem.retime.start_speed, "start")
     sd_end = _end_speed(path, problem.goal, problem.retime.end_speed, "end")
-    result = _result(problem.robot, path, problem.limits, sd_start, sd_end, problem.retime,
-                     problem, notes, progress)
-    if problem.duration is not None and result.duration > problem.duration:
+    result = RetimeSolve(problem, path, sd_start=sd_start, sd_end=sd_end,
+                         gridpoints=problem.retime.gridpoints, notes=notes,
+                         progress=progress).run()
+    if result.success and problem.duration is not None and result.duration > problem.duration:
         result.success = False
+        result.status = Status.INFEASIBLE
         result.message = (f"the fastest timing of the path takes {result.duration:.6g} s, "
                           f"more than the duration bound {problem.duration:.6g} s")
-        raise NoSolutionError(result.message, result)
     return result
 
 
-__all__ = ["retime_waypoints", "solve", "straight_line"]
+__all__ = ["RetimeSolve", "retime_waypoints", "solve", "straight_line"]

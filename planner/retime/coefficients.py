@@ -28,13 +28,13 @@ acceleration upper and lower (for joints with a bound); the velocity limit is th
 from __future__ import annotations
 
 from dataclasses import dataclass
-from weakref import WeakKeyDictionary
 
 import casadi as ca
 import numpy as np
 from toppra.constraint import DiscretizationType, LinearConstraint
 from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
 
+from planner import caches
 from planner.dynamics import rnea_expr
 from planner.limits import Limits
 from planner.retime.path import JointPath, joint_extrema
@@ -42,23 +42,24 @@ from planner.robot import Robot
 
 X_CAP = 1e16  # bound of x where no joint moves (toppra's own cap on sd is 1e8)
 
-_FUNCTIONS: WeakKeyDictionary = WeakKeyDictionary()
 
 
 def path_torque_function(robot: Robot) -> ca.Function:
     """``(q, q', q'') -> (a, b, c)``, each (n,): the coefficients of the effort along a
     path, without friction (built once per robot)."""
-    cache = _FUNCTIONS.setdefault(robot, {})
-    if "path_torque" not in cache:
-        model, n = robot.model, robot.n
-        q, qs, qss = (ca.SX.sym(name, n) for name in ("q", "qs", "qss"))
-        zero = ca.SX.zeros(n)
-        a = rnea_expr(model, q, zero, qs, gravity=False, friction=False)
-        b = rnea_expr(model, q, qs, qss, gravity=False, friction=False)
-        c = rnea_expr(model, q, zero, zero, friction=False)
-        cache["path_torque"] = ca.Function("path_torque", [q, qs, qss], [a, b, c],
-                                      ["q", "qs", "qss"], ["a", "b", "c"])
-    return cache["path_torque"]
+    return caches.cache("retime.path_torque", 16).get_or_make(
+        robot, lambda: _path_torque_function(robot))
+
+
+def _path_torque_function(robot: Robot) -> ca.Function:
+    model, n = robot.model, robot.n
+    q, qs, qss = (ca.SX.sym(name, n) for name in ("q", "qs", "qss"))
+    zero = ca.SX.zeros(n)
+    a = rnea_expr(model, q, zero, qs, gravity=False, friction=False)
+    b = rnea_expr(model, q, qs, qss, gravity=False, friction=False)
+    c = rnea_expr(model, q, zero, zero, friction=False)
+    return ca.Function("path_torque", [q, qs, qss], [a, b, c], ["q", "qs", "qss"],
+                       ["a", "b", "c"])
 
 
 @dataclass(frozen=True, eq=False)

@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import linprog
 
-from planner.errors import NoSolutionError
 from planner.limits import Limits
 from planner.retime.coefficients import PathCoefficients, Rows
 from planner.retime.path import JointPath
@@ -32,21 +31,19 @@ def where(path: JointPath, coef: PathCoefficients, i: int) -> str:
     return f"s = {s:.4f} ({place}, q = {np.round(coef.q[i], 4).tolist()})"
 
 
-def check_end_speeds(robot: Robot, path: JointPath, coef: PathCoefficients, limits: Limits,
-                     sd_start: float, sd_end: float) -> None:
-    """The requested path speeds at the ends must respect the velocity limits.
-
-    Raises:
-        NoSolutionError: naming the joint whose velocity would exceed its limit.
-    """
+def end_speed_failure(robot: Robot, path: JointPath, coef: PathCoefficients, limits: Limits,
+                      sd_start: float, sd_end: float) -> str:
+    """The requested path speeds at the ends must respect the velocity limits: a
+    sentence naming the joint whose velocity would exceed its limit, else ''."""
     for i, sd, name in ((0, sd_start, "start"), (-1, sd_end, "end")):
         qd = np.abs(coef.qs[i]) * sd
         j = int(np.argmax(qd / limits.velocity))
         if qd[j] > limits.velocity[j]:
-            raise NoSolutionError(
+            return (
                 f"the {name} path speed {sd:.6g} 1/s moves joint {robot.joint_names[j]} at "
                 f"{qd[j]:.6g} {_unit(robot, j, 'velocity')}, above its velocity limit "
                 f"{limits.velocity[j]:.6g} at {where(path, coef, i)}")
+    return ""
 
 
 def hold_failure(robot: Robot, path: JointPath, coef: PathCoefficients,
@@ -131,29 +128,29 @@ def _binding(robot: Robot, path: JointPath, coef: PathCoefficients, rows: Rows,
 
 def explain(robot: Robot, path: JointPath, coef: PathCoefficients, rows: Rows,
             limits: Limits, profile: Profile, sd_start: float, sd_end: float,
-            margins: bool) -> NoSolutionError:
-    """The error for a failed TOPPRA solve (see the module docstring)."""
+            margins: bool) -> str:
+    """Why a TOPPRA solve failed, in words (see the module docstring)."""
     prefix = "no timing of the path respects the limits"
     if margins:
         prefix += (" once the margins that keep the limits between gridpoints are applied "
                    "(more gridpoints may help)")
     hold = hold_failure(robot, path, coef, limits) or creep_failure(robot, path, coef, rows)
     if hold:
-        return NoSolutionError(f"{prefix}: {hold}")
+        return f"{prefix}: {hold}"
     K = profile.controllable
     if K is None:
-        return NoSolutionError(f"{prefix}: TOPPRA failed ({profile.code})")
+        return f"{prefix}: TOPPRA failed ({profile.code})"
     empty = np.flatnonzero(np.isnan(K).any(axis=1))
     if empty.size == 0:
         x0 = sd_start**2
         if x0 > K[0, 1] or x0 < K[0, 0]:
             lo, hi = np.sqrt(np.maximum(K[0], 0.0))
             bound = _binding(robot, path, coef, rows, limits.velocity)
-            return NoSolutionError(
+            return (
                 f"{prefix}: from the start path speed {sd_start:.6g} 1/s the end path speed "
                 f"{sd_end:.6g} 1/s cannot be met{f' ({bound})' if bound else ''}; the path "
                 f"can be followed from start speeds between {lo:.6g} and {hi:.6g} 1/s only")
-        return NoSolutionError(f"{prefix}: TOPPRA's forward pass failed ({profile.code})")
+        return f"{prefix}: TOPPRA's forward pass failed ({profile.code})"
     i = int(empty[-1])
     k_next = K[i + 1] if i + 1 < len(K) else (0.0, 0.0)
     culprits = []
@@ -163,6 +160,6 @@ def explain(robot: Robot, path: JointPath, coef: PathCoefficients, rows: Rows,
             if not keep.all() and _stage_feasible(rows, coef.s, i, k_next, keep):
                 culprits.append(f"the {kind} limit of {robot.joint_names[j]}")
     what = " or ".join(culprits) if culprits else "the limits of several joints together"
-    return NoSolutionError(
+    return (
         f"{prefix}: at {where(path, coef, i)} {what} cannot be met at any path speed from "
         "which the rest of the path can be followed")

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
 
-from planner.errors import InputError, NoSolutionError
+from planner.errors import InputError
 from planner.limits import Limits
 
 
@@ -106,9 +106,7 @@ def build_path(waypoints, limits: Limits, joint_names: tuple[str, ...]) -> tuple
     knots[-1] = 1.0
     spline = CubicSpline(knots, wp, bc_type="not-a-knot", axis=0)
     poly = PPoly(spline.c, spline.x, extrapolate=False)
-    path = JointPath(poly, knots, wp)
-    check_position_range(path, limits, joint_names)
-    return path, notes
+    return JointPath(poly, knots, wp), notes
 
 
 def joint_extrema(path: JointPath, j: int) -> np.ndarray:
@@ -120,13 +118,12 @@ def joint_extrema(path: JointPath, j: int) -> np.ndarray:
     return np.sort(roots[(roots > 0.0) & (roots < 1.0)])
 
 
-def check_position_range(path: JointPath, limits: Limits, joint_names: tuple[str, ...]) -> None:
+def position_range_failure(path: JointPath, limits: Limits,
+                           joint_names: tuple[str, ...]) -> str:
     """The spline must stay in every joint's range between the waypoints (the timing
-    cannot change where the path goes). Checked exactly at the joints' turning points.
-
-    Raises:
-        NoSolutionError: naming the joint, the path parameter and the segment.
-    """
+    cannot change where the path goes), checked exactly at the joints' turning points:
+    a sentence naming the joint, the path parameter and the segment where it does not,
+    else ''."""
     for j, name in enumerate(joint_names):
         s = joint_extrema(path, j)
         if s.size == 0:
@@ -136,10 +133,10 @@ def check_position_range(path: JointPath, limits: Limits, joint_names: tuple[str
         k = int(np.argmax(over))
         if over[k] > 0:
             seg = path.segment_of(float(s[k]))
-            raise NoSolutionError(
-                f"the spline through the waypoints takes joint {name} to {qj[k]:.6g} at "
-                f"s = {s[k]:.4f} (between waypoints {seg} and {seg + 1}), outside its range "
-                f"[{limits.lower[j]:.6g}, {limits.upper[j]:.6g}]; add waypoints there")
+            return (f"the spline through the waypoints takes joint {name} to {qj[k]:.6g} at "
+                    f"s = {s[k]:.4f} (between waypoints {seg} and {seg + 1}), outside its "
+                    f"range [{limits.lower[j]:.6g}, {limits.upper[j]:.6g}]; add waypoints there")
+    return ""
 
 
 def make_gridpoints(path: JointPath, count: int | None) -> np.ndarray:

@@ -19,6 +19,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from planner import caches
+
 
 @dataclass(frozen=True, eq=False)
 class Block:
@@ -62,18 +64,13 @@ class LocalDerivatives:
     hess_cols: np.ndarray
 
 
-_DERIVATIVES: dict[int, tuple[ca.Function, LocalDerivatives]] = {}
+_DERIVATIVES = caches.cache("collocation.derivatives", 256)
 
 
 def local_derivatives(f: ca.Function) -> LocalDerivatives:
     """The Jacobian and Lagrangian Hessian of the SX function ``f(u, p)`` as SX
     functions of its locals, named after it (computed once per function)."""
-    known = _DERIVATIVES.get(id(f))
-    if known is not None and known[0] is f:
-        return known[1]
-    der = _derive(f)
-    _DERIVATIVES[id(f)] = (f, der)
-    return der
+    return _DERIVATIVES.get_or_make(f, lambda: _derive(f))
 
 
 def _derive(f: ca.Function) -> LocalDerivatives:

@@ -1,16 +1,16 @@
 """Transcription: the collocation NLP of a problem structure, built once per process.
 
-:func:`build_nlp` lays the kernels of :mod:`planner.collocation.kernels` over the mesh
-(:class:`~planner.collocation.structure.Layout`) as blocks, assembles the NLP with its
-exact derivatives (:mod:`planner.collocation.blocks`) and keeps the result in a cache
-keyed by the :class:`~planner.collocation.structure.Structure`; the IPOPT solver objects
+:func:`build_nlp` lays the kernels of :mod:`planner.collocation.nlp.kernels` over the mesh
+(:class:`~planner.collocation.nlp.structure.Layout`) as blocks, assembles the NLP with its
+exact derivatives (:mod:`planner.collocation.nlp.blocks`) and keeps the result in a cache
+keyed by the :class:`~planner.collocation.nlp.structure.Structure`; the IPOPT solver objects
 are made from it on demand (:meth:`BuiltNLP.make_solver`). The numbers of one problem
 (bounds, parameters, initial point) are set per solve.
 
 The NLP:
 
 - variables: phase durations T_p [s]; at every node and (Hermite–Simpson) midpoint,
-  q / q_s, qd / qd_s, qdd / qdd_s (:mod:`planner.collocation.scaling`);
+  q / q_s, qd / qd_s, qdd / qdd_s (:mod:`planner.collocation.nlp.scaling`);
 - constraints: tau(q, qd, qdd) / tau_s at every collocation point (bounds: the effort
   limits); the scheme's defects (zero); the tool targets; the sum of the phase
   durations when there are several phases;
@@ -27,10 +27,11 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from planner.collocation.blocks import AssembledNLP, Block, assemble
-from planner.collocation.compiled import compiled_kernel, library
-from planner.collocation.kernels import Kernels, build_kernels
-from planner.collocation.structure import Layout, Structure
+from planner import caches
+from planner.collocation.nlp.blocks import AssembledNLP, Block, assemble
+from planner.collocation.nlp.compiled import compiled_kernel, library
+from planner.collocation.nlp.kernels import Kernels, build_kernels
+from planner.collocation.nlp.structure import Layout, Structure
 
 
 @dataclass(eq=False)
@@ -59,26 +60,18 @@ class BuiltNLP:
         return ca.nlpsol(f"collocation_{name}", "ipopt", self.nlp.nlp, opts)
 
 
-_CACHE: dict[Structure, BuiltNLP] = {}
+_BUILT = caches.cache("collocation.nlp", 16)
 
 
-def clear_cache() -> None:
-    """Forget every built NLP (the next solve of each structure builds anew)."""
-    _CACHE.clear()
-
-
-def cached(structure: Structure) -> bool:
+def is_built(structure: Structure) -> bool:
     """Whether the NLP of ``structure`` is already built in this process."""
-    return structure in _CACHE
+    return structure in _BUILT
 
 
 def build_nlp(structure: Structure) -> BuiltNLP:
-    """The NLP of ``structure``, built on first use and then taken from the cache."""
-    built = _CACHE.get(structure)
-    if built is None:
-        built = _build(structure)
-        _CACHE[structure] = built
-    return built
+    """The NLP of ``structure``, built on first use and then taken from the cache
+    ``collocation.nlp`` (see :mod:`planner.caches`)."""
+    return _BUILT.get_or_make(structure, lambda: _build(structure))
 
 
 def _build(s: Structure) -> BuiltNLP:

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from planner.collocation.schemes import Scheme
+from planner.collocation.schemes.base import Scheme
 
 
 class Trapezoidal(Scheme):

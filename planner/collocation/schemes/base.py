@@ -1,4 +1,4 @@
-r"""The collocation schemes: one interface, two rules.
+r"""The interface every collocation scheme fills in.
 
 A scheme says, for one mesh interval of length ``h`` between nodes 0 and 1, which
 equations tie the nodes' positions ``q``, velocities ``v`` and accelerations ``a``
@@ -110,13 +110,3 @@ class Scheme(ABC):
         c = self.acceleration_coefficients(tau_nodes[:-1], tau_mid, tau_nodes[1:], h)
         return PPoly(np.stack(c[::-1]), t)
 
-
-def get_scheme(name: str) -> Scheme:
-    """The scheme called ``name``."""
-    from planner.collocation.hermite_simpson import HermiteSimpson
-    from planner.collocation.trapezoidal import Trapezoidal
-
-    schemes = {"trapezoidal": Trapezoidal, "hermite_simpson": HermiteSimpson}
-    if name not in schemes:
-        raise ValueError(f"unknown collocation scheme {name!r}; use one of {sorted(schemes)}")
-    return schemes[name]()

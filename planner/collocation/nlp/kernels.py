@@ -23,12 +23,13 @@ an interval's are ``u = (z_0, [z_m], T, z_1)`` with ``T`` its phase duration.
 
 from __future__ import annotations
 
-from functools import cached_property, lru_cache
+from functools import cached_property
 
 import casadi as ca
 import numpy as np
 
-from planner.collocation.scaling import Scales, model_scales
+from planner import caches
+from planner.collocation.nlp.scaling import Scales, model_scales
 from planner.collocation.schemes import get_scheme
 from planner.dynamics import rnea_expr, tool_transform_expr
 from planner.model import RobotModel
@@ -166,7 +167,7 @@ class Kernels:
         return self._tool[1]
 
 
-@lru_cache(maxsize=16)
+@caches.memoize("collocation.kernels", 16)
 def build_kernels(model: RobotModel, scheme_name: str) -> Kernels:
     """The kernels of ``model`` for the scheme ``scheme_name`` (one object per process)."""
     return Kernels(model, scheme_name)

@@ -1,7 +1,7 @@
 """Compiled kernels: C code of the small SX functions, built once and kept on disk.
 
-The kernels and their derivatives (:mod:`planner.collocation.kernels`,
-:func:`planner.collocation.blocks.local_derivatives`) do not depend on the mesh, so one
+The kernels and their derivatives (:mod:`planner.collocation.nlp.kernels`,
+:func:`planner.collocation.nlp.blocks.local_derivatives`) do not depend on the mesh, so one
 shared library per model and scheme serves every NLP. The first time, CasADi generates
 the C source of all of them and the C compiler (``$CC``, default ``gcc``) builds it into
 the cache folder (``$PLANNER_CACHE_DIR``, default ``$XDG_CACHE_HOME/planner`` or
@@ -20,22 +20,21 @@ import os
 import shutil
 import subprocess
 import tempfile
-from functools import lru_cache
 from pathlib import Path
 
 import casadi as ca
 
-from planner import dynamics
+from planner import caches, dynamics
 from planner import model as model_module
-from planner.collocation import blocks, hermite_simpson, kernels, scaling, schemes, trapezoidal
-from planner.collocation.blocks import LocalDerivatives, local_derivatives
-from planner.collocation.kernels import NAMES, build_kernels
+from planner.collocation.nlp import blocks, kernels, scaling
+from planner.collocation.nlp.blocks import LocalDerivatives, local_derivatives
+from planner.collocation.nlp.kernels import NAMES, build_kernels
+from planner.collocation.schemes import base, hermite_simpson, trapezoidal
 from planner.model import RobotModel
 
 FLAGS = ("-O1", "-fPIC", "-shared")
 _FORMAT = "2"  # raise when the layout of the generated library changes
-_SOURCES = (dynamics, model_module, blocks, kernels, schemes, trapezoidal, hermite_simpson,
-            scaling)
+_SOURCES = (dynamics, model_module, blocks, kernels, base, trapezoidal, hermite_simpson, scaling)
 
 
 def cache_dir() -> Path:
@@ -58,7 +57,7 @@ def _digest(model: RobotModel, scheme: str) -> str:
     return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:20]
 
 
-@lru_cache(maxsize=32)
+@caches.memoize("collocation.library", 32)
 def library(model: RobotModel, scheme: str) -> tuple[Path | None, str]:
     """The shared library of ``model`` and ``scheme`` (compiled now if missing), and a
     note on what was done; (None, note) when compiling is off or fails."""

@@ -1,0 +1,124 @@
+"""Every process-wide cache of the planner, in one place.
+
+Building CasADi functions, NLPs, IPOPT solvers and compiled kernels is slow; the
+package keeps what it built for the next solve in named, bounded caches that all live
+here. Each cache is least-recently-used with a fixed number of entries (the oldest goes
+when a new one would pass the bound), so a long-running process (a sweep, a notebook)
+does not grow without end.
+
+- :func:`cache` gives (creating on first use) the cache of a name with its bound.
+- :func:`memoize` turns a function of hashable arguments into a cached one (like
+  :func:`functools.lru_cache`, but registered here).
+- :func:`clear` empties every cache (or the named ones): the next solve builds anew.
+- :func:`info` says what each holds: ``{name: (entries, bound)}``.
+
+The caches (name: key -> value, bound):
+
+- ``collocation.nlp``: :class:`~planner.collocation.nlp.Structure` -> built NLP (with
+  its IPOPT solvers), 16.
+- ``collocation.kernels``: (model, scheme) -> the per-point CasADi kernels, 16.
+- ``collocation.library``: (model, scheme) -> the compiled kernel library on disk, 32.
+- ``collocation.derivatives``: kernel function -> its local Jacobian and Hessian, 256.
+- ``collocation.ik``: (model, with axis) -> the inverse-kinematics solver, 16.
+- ``retime.path_torque``: robot -> its path-effort coefficient function, 16.
+
+Keys are the objects themselves (frozen dataclasses, or objects hashed by identity and
+kept alive by the cache while they are in it), never ``id()`` numbers that a later
+object may reuse.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections import OrderedDict
+from collections.abc import Callable, Hashable
+from typing import Any
+
+_MISSING = object()
+
+
+class BoundedCache:
+    """A named least-recently-used mapping with at most ``bound`` entries."""
+
+    def __init__(self, name: str, bound: int) -> None:
+        if bound < 1:
+            raise ValueError(f"cache {name!r}: the bound must be at least 1, got {bound}")
+        self.name = name
+        self.bound = bound
+        self._data: OrderedDict[Hashable, Any] = OrderedDict()
+
+    def get(self, key: Hashable, default: Any = None) -> Any:
+        value = self._data.get(key, _MISSING)
+        if value is _MISSING:
+            return default
+        self._data.move_to_end(key)
+        return value
+
+    def put(self, key: Hashable, value: Any) -> None:
+        self._data[key] = value
+        self._data.move_to_end(key)
+        while len(self._data) > self.bound:
+            self._data.popitem(last=False)
+
+    def get_or_make(self, key: Hashable, make: Callable[[], Any]) -> Any:
+        """The value of ``key``, made by ``make()`` and kept when it is missing."""
+        value = self.get(key, _MISSING)
+        if value is _MISSING:
+            value = make()
+            self.put(key, value)
+        return value
+
+    def clear(self) -> None:
+        self._data.clear()
+
+    def __contains__(self, key: Hashable) -> bool:
+        return key in self._data
+
+    def __len__(self) -> int:
+        return len(self._data)
+
+    def __repr__(self) -> str:
+        return f"BoundedCache({self.name!r}, {len(self)}/{self.bound})"
+
+
+_CACHES: dict[str, BoundedCache] = {}
+
+
+def cache(name: str, bound: int) -> BoundedCache:
+    """The process-wide cache called ``name`` (made on first use with ``bound``)."""
+    found = _CACHES.get(name)
+    if found is None:
+        found = _CACHES[name] = BoundedCache(name, bound)
+    return found
+
+
+def memoize(name: str, bound: int) -> Callable[[Callable], Callable]:
+    """Decorator: cache a function's results by its (hashable) positional arguments in
+    the cache ``name``."""
+
+    def wrap(func: Callable) -> Callable:
+        store = cache(name, bound)
+
+        @functools.wraps(func)
+        def cached(*args: Hashable) -> Any:
+            return store.get_or_make(args, lambda: func(*args))
+
+        cached.cache = store  # type: ignore[attr-defined]
+        return cached
+
+    return wrap
+
+
+def clear(*names: str) -> None:
+    """Empty the named caches, or every cache when no name is given."""
+    for name, store in _CACHES.items():
+        if not names or name in names:
+            store.clear()
+
+
+def info() -> dict[str, tuple[int, int]]:
+    """``{name: (entries, bound)}`` of every cache made so far."""
+    return {name: (len(c), c.bound) for name, c in sorted(_CACHES.items())}
+
+
+__all__ = ["BoundedCache", "cache", "clear", "info", "memoize"]
