@@ -21,6 +21,7 @@ from collocation_cases import (
 
 from planner.collocation import build_nlp, solve, structure_of
 from planner.problem import JointTarget, Problem
+from planner.result import Status
 
 CASES = [(s, o) for s in SCHEMES for o in OBJECTIVES]
 N = 30
@@ -41,7 +42,8 @@ def plans(chula2):
 def test_solves_and_reports(plans, scheme, objective):
     r = plans[scheme, objective]
     assert r.success, r.message
-    assert r.status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+    assert r.status == Status.SOLVED
+    assert r.solver_status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
     assert r.method == "collocation" and r.scheme == scheme and r.intervals == N
     assert r.iterations > 0 and r.solve_time > 0
     assert "EXIT: Optimal Solution Found" in r.log
@@ -65,7 +67,8 @@ def test_boundary_conditions_are_met(plans, scheme, objective):
 @pytest.mark.parametrize("scheme, objective", CASES)
 def test_limits_hold_on_the_dense_grid(plans, chula2, oracle, scheme, objective):
     r = plans[scheme, objective]
-    usage = dense_usage(r.trajectory, r.problem.limits, oracle, per_interval=20)
+    usage = dense_usage(r.trajectory, r.problem.limits, oracle,
+                        per_interval=r.limit_usage.samples_per_interval)
     for kind, value in usage.items():
         assert value <= 1.001, (kind, value)
     # the reported usage agrees with this independent recomputation

@@ -43,7 +43,8 @@ def make_result(robot, *, success=True) -> PlanResult:
     traj = Trajectory.from_quintic(robot, knots, *blend(knots))
     problem = Problem(robot, JointTarget(Q0), JointTarget(Q1), output_rate=50.0, name="hand",
                       source=str(ROOT / "scenarios" / "reference.yaml"))
-    return PlanResult(success=success, status="hand_made", message="a quintic blend",
+    status = "solved" if success else "solver_failed"
+    return PlanResult(success=success, status=status, message="a quintic blend",
                       problem=problem, method="collocation", trajectory=traj, objective=T,
                       iterations=7, build_time=0.01, solve_time=0.02, scheme="quintic",
                       intervals=6, verification={"max_defect": 1e-10},
@@ -120,7 +121,7 @@ def test_json_agrees_with_csv_and_carries_meta(written, chula2):
     assert meta["objective"] == {"kind": "minimum_time", "value": T, "time_weight": 1.0,
                                  "torque_weight": 0.0}
     assert meta["duration"] == pytest.approx(T)
-    assert meta["solver"] == {"status": "hand_made", "iterations": 7, "solve_time": 0.02,
+    assert meta["solver"] == {"status": "solved", "iterations": 7, "solve_time": 0.02,
                               "build_time": 0.01}
     assert meta["collocation"] == {"scheme": "quintic", "intervals": 6, "nodes": 7}
     assert meta["method"] == "collocation" and meta["baseline"]["ratio"] == T / 2.0

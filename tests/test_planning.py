@@ -59,7 +59,7 @@ def _blend_result(robot, start_velocity=None) -> PlanResult:
     traj = Trajectory.from_quintic(robot, t, np.vstack([q0, q1]), np.zeros((2, 5)),
                                    np.zeros((2, 5)))
     problem = Problem(robot, JointTarget(q0, start_velocity), JointTarget(q1))
-    return PlanResult(True, "x", "", problem, "collocation", traj)
+    return PlanResult(True, "solved", "", problem, "collocation", traj)
 
 
 def test_baseline_is_slower_than_nothing_and_its_ratio_is_consistent(chula2):
