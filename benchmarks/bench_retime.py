@@ -29,7 +29,6 @@ from planner.retime import retime_waypoints, straight_line
 from planner.retime.coefficients import build_rows, compute_coefficients
 from planner.retime.path import build_path, make_gridpoints
 from planner.retime.profile import compose_trajectory, run_toppra
-from planner.retime.timing import dense_usage
 from planner.robot import load_robot
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -108,12 +107,12 @@ def time_case(robot, pm, waypoints, limits, count: int, repeats: int) -> dict:
         "wrapper": lambda: retime_waypoints(robot, waypoints, limits,
                                             RetimeOptions(gridpoints=count)),
         "core": lambda: core_once(robot, waypoints, limits, count),
-        "check": lambda: dense_usage(traj, limits)}, repeats)
+        "check": lambda: traj.limit_usage(limits)}, repeats)
     res = out["wrapper"]
     direct = compose_trajectory(robot, path, s, out["direct"] ** 2)  # its exact q(s(t))
     return dict(ms, gridpoints=count, solves=res.iterations, d_direct=direct.duration,
-                d_wrap=res.duration, worst=res.verification["dense_worst_usage"],
-                worst_direct=dense_usage(direct, limits).worst)
+                d_wrap=res.duration, worst=res.verification["worst_limit_usage"],
+                worst_direct=direct.limit_usage(limits).worst)
 
 
 def bench(repeats: int) -> list[dict]:
@@ -190,7 +189,8 @@ def report(rows: list[dict], warm: list[str], repeats: int) -> str:
            "`compute_parameterization`, on the same spline and gridpoints. *wrapper*: "
            "`retime_waypoints`, all included: path, batched casadi coefficients, TOPPRA "
            "(re-solved with tightened limits until the dense check passes: *solves*), exact "
-           "trajectory, dense check (20 samples per interval) and result. *core*: the "
+           "trajectory, dense check (41 samples per interval, both ends included) and result. "
+           "*core*: the "
            "wrapper's first solve alone (path, coefficients, TOPPRA, trajectory); *check*: "
            "one dense check. Overhead = time / direct - 1. *dense worst usage*: the largest "
            "fraction of any limit on the dense grid, for the wrapper's result and for the exact "
