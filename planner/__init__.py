@@ -21,7 +21,7 @@ from planner.problem import (
     RetimeOptions,
     ToolTarget,
 )
-from planner.result import PlanResult
+from planner.result import PlanResult, Status
 from planner.robot import Robot, load_robot
 from planner.scenario import load_scenario
 from planner.trajectory import LimitUsage, Samples, Trajectory
@@ -46,6 +46,7 @@ __all__ = [
     "Robot",
     "RobotModel",
     "Samples",
+    "Status",
     "ToolTarget",
     "Trajectory",
     "load_model",

@@ -2,14 +2,19 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from scipy.optimize import linprog
 
 from planner.limits import Limits
 from planner.retime.coefficients import PathCoefficients, Rows
 from planner.retime.path import JointPath
-from planner.retime.profile import Profile, run_toppra
+from planner.retime.profile import run_toppra
 from planner.robot import Robot
+
+if TYPE_CHECKING:  # annotation only: the method object calls this module
+    from planner.retime.method import RetimeSolve
 
 
 def _unit(robot: Robot, j: int, kind: str) -> str:
@@ -126,10 +131,11 @@ def _binding(robot: Robot, path: JointPath, coef: PathCoefficients, rows: Rows,
     return "bound by " + ", ".join(names) if names else ""
 
 
-def explain(robot: Robot, path: JointPath, coef: PathCoefficients, rows: Rows,
-            limits: Limits, profile: Profile, sd_start: float, sd_end: float,
-            margins: bool) -> str:
-    """Why a TOPPRA solve failed, in words (see the module docstring)."""
+def explain(solve: RetimeSolve, rows: Rows, margins: bool) -> str:
+    """Why the last TOPPRA solve of ``solve`` (on ``rows``) failed, in words (see the
+    module docstring); ``margins``: whether its limits were tightened."""
+    robot, path, coef, limits = solve.robot, solve.path, solve.coefficients, solve.limits
+    profile, sd_start, sd_end = solve.profile, solve.sd_start, solve.sd_end
     prefix = "no timing of the path respects the limits"
     if margins:
         prefix += (" once the margins that keep the limits between gridpoints are applied "

@@ -124,8 +124,7 @@ class RetimeSolve:
             self.solves += 1
             if not profile.ok:
                 self._trajectory = None
-                self.failure = explain(self.robot, self.path, coef, rows, self.limits,
-                                       profile, self.sd_start, self.sd_end, self.rounds > 1)
+                self.failure = explain(self, rows, margins=self.rounds > 1)
                 return False
             x_lin = profile.x
         traj = compose_trajectory(self.robot, self.path, self.gridpoints, profile.x)
