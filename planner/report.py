@@ -70,8 +70,8 @@ def baseline_line(baseline: dict[str, Any]) -> str:
 
 def usage_table(usage: LimitUsage, joint_names: tuple[str, ...]) -> list[str]:
     """Rows of the worst usage per joint and limit, as fractions of the limit."""
-    lines = [f"worst limit usage (fraction of the limit, {usage.samples_per_interval} samples "
-             "per interval):",
+    lines = [f"worst limit usage (fraction of the limit, {usage.samples_per_interval + 1} "
+             "samples per interval, both ends included):",
              f"  {'joint':<8}" + "".join(f"{k:>14}" for k in KINDS) + f"{'worst':>9}  binding"]
     worst = usage.worst_per_joint
     kinds = usage.worst_kind_per_joint()

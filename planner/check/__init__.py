@@ -10,7 +10,8 @@ bounds by the kind's rule and solves again (:func:`check_and_resolve`), until th
 passes or the method's re-solves run out (then the result fails with status
 ``limits_between_points``). The guarantee of a successful plan, for both methods: every
 limit of every registered kind is kept within ``1 + TOLERANCE`` (0.1 %) at every sample
-of the dense grid (40 intervals' worth of samples per interval).
+of the dense grid (``PER_INTERVAL + 1`` = 41 samples on every interval, both ends
+included).
 
 Public surface:
 
