@@ -17,6 +17,7 @@ from planner.limits import Limits
 from planner.problem import CollocationOptions, JointTarget, Problem, RetimeOptions
 from planner.result import Status
 from planner.retime import retime_waypoints, straight_line
+from planner.retime.path import build_path
 from planner.robot import Robot
 
 # -- failures say why ------------------------------------------------------------------------
@@ -108,3 +109,19 @@ def test_retimed_line_is_never_faster_than_the_collocation_optimum(chula2):
     assert optimum.success, optimum.message
     base = straight_line(chula2, Q_START, Q_GOAL, problem.limits)
     assert base.duration >= optimum.duration * (1 - 1e-3)
+
+
+def test_a_spline_leaving_the_joint_range_is_a_failed_result(chula2):
+    """d3 climbs to -0.002 m twice, 2 mm under its upper bound 0: the spline between
+    the two bulges over the bound. The result fails (no exception) and names the place;
+    the height it reports is the spline's own at that s, above the bound."""
+    limits = Limits.from_model(chula2.model)
+    wp = np.zeros((4, 5))
+    wp[:, 2] = [-0.2, -0.002, -0.002, -0.2]
+    wp[:, 0] = [0.0, 0.5, 1.0, 1.5]
+    res = no_timing(retime_waypoints(chula2, wp, limits),
+                    r"joint d3 to [0-9.]+ at s = 0\.5000 \(between waypoints 1 and 2\)")
+    height = float(re.search(r"d3 to ([0-9.]+)", res.message).group(1))
+    path, _ = build_path(wp, limits, chula2.joint_names)
+    assert height == pytest.approx(path(np.array([0.5]))[0, 2], rel=1e-5) and height > 0
+    assert res.trajectory is None and res.verification == {}

@@ -19,7 +19,7 @@ from planner.problem import JointTarget, Problem, ToolTarget
 
 T_MIN = 1e-3  # shortest phase [s]
 T_MAX = 1e3  # longest phase when nothing else bounds it [s]
-KINDS = ("position", "velocity", "acceleration", "effort")
+KINDS = between_points.JOINT_KINDS  # the limits with bounds at the collocation points
 
 
 @dataclass
