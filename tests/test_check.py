@@ -119,6 +119,10 @@ class _Stretch:
         return not self.fail_resolve
 
 
+def stuck_notes(method) -> str:
+    return " ".join(check_and_resolve(method, 3).notes)
+
+
 def test_the_loop_tightens_until_the_check_passes(chula2):
     lim = wide_limits(chula2)
     T_fast = 15 / 8 / lim.velocity[0] * 0.9  # 11 % over the velocity limit
@@ -129,6 +133,9 @@ def test_the_loop_tightens_until_the_check_passes(chula2):
     assert "met after" in out.notes[-1]
     stuck = _Stretch(chula2, lim, T_fast)
     assert not check_and_resolve(stuck, 0).passed
+    stuck.tighten = lambda check: ""  # a method without a bound for what is exceeded
+    assert not check_and_resolve(stuck, 3).passed and "no bound" in stuck_notes(stuck)
+    del stuck.tighten
     stuck.fail_resolve = True
     failed = check_and_resolve(stuck, 3)
     assert failed.solve_failed and not failed.passed and failed.resolves == 1

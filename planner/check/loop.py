@@ -19,7 +19,8 @@ class Resolvable(Protocol):
     - ``trajectory``: the current solution's trajectory.
     - ``tighten(check)``: lower the method's own bounds where ``check`` found an excess
       (with :meth:`LimitKind.tightened <planner.check.kinds.base.LimitKind.tightened>`),
-      returning a few words on what was tightened.
+      returning a few words on what was tightened ('' when it has no bound for the
+      kinds exceeded: the loop then stops, failed).
     - ``resolve()``: solve again under the tightened bounds; False when that solve failed
       (the method keeps the failure for its result).
     """
@@ -76,6 +77,10 @@ def check_and_resolve(method: Resolvable, max_resolves: int, *,
                          f"({check.describe()})")
             return Refinement(check, False, r, notes=notes)
         what = method.tighten(check)
+        if not what:
+            notes.append(f"limits between points: {check.describe()}, and the method has "
+                         "no bound there to tighten")
+            return Refinement(check, False, r, notes=notes)
         notes.append(f"limits between points: round {r + 1}, worst {check.describe()}; "
                      f"tightened {what} and solved again")
         if not method.resolve():
