@@ -22,7 +22,7 @@ from planner.problem import (
     RetimeOptions,
     ToolTarget,
 )
-from planner.result import PlanResult
+from planner.result import PlanResult, Status
 from planner.robot import Robot
 from planner.trajectory import LimitUsage, Samples, Trajectory
 
@@ -47,6 +47,7 @@ __all__ = [
     "Robot",
     "RobotModel",
     "Samples",
+    "Status",
     "ToolTarget",
     "Trajectory",
     "load_model",
