@@ -10,6 +10,8 @@ the limits drawn as dashed lines. matplotlib is imported only inside
 from __future__ import annotations
 
 import os
+import unicodedata
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -70,14 +72,46 @@ def baseline_line(baseline: dict[str, Any]) -> str:
 
 def usage_table(usage: LimitUsage, joint_names: tuple[str, ...]) -> list[str]:
     """Rows of the worst usage per joint and limit, as fractions of the limit."""
-    lines = [f"worst limit usage (fraction of the limit, {usage.samples_per_interval} samples "
-             "per interval):",
-             f"  {'joint':<8}" + "".join(f"{k:>14}" for k in KINDS) + f"{'worst':>9}  binding"]
     worst = usage.worst_per_joint
     kinds = usage.worst_kind_per_joint()
-    for j, name in enumerate(joint_names):
-        cells = "".join(f"{usage.usage[k][j]:>14.4f}" for k in KINDS)
-        lines.append(f"  {name:<8}{cells}{worst[j]:>9.4f}  {kinds[j]}")
+    rows = [[name, *(f"{usage.usage[k][j]:.4f}" for k in KINDS), f"{worst[j]:.4f}", kinds[j]]
+            for j, name in enumerate(joint_names)]
+    table = format_table(["joint", *KINDS, "worst", "binding"], rows,
+                         align="l" + "r" * (len(KINDS) + 1) + "l")
+    return [f"worst limit usage (fraction of the limit, {usage.samples_per_interval} samples "
+            "per interval):"] + ["  " + line for line in table]
+
+
+def display_width(text: str) -> int:
+    """The terminal columns ``text`` takes: wide East Asian characters count two,
+    combining marks and format characters none."""
+    width = 0
+    for c in text:
+        if unicodedata.combining(c) or unicodedata.category(c) in ("Mn", "Me", "Cf"):
+            continue
+        width += 2 if unicodedata.east_asian_width(c) in ("W", "F") else 1
+    return width
+
+
+def format_table(header: list[str], rows: list[list[str]], align: str, gap: int = 2
+                 ) -> list[str]:
+    """Lines of a plain-text table whose columns are as wide as their widest cell.
+
+    Args:
+        header: the column titles.
+        rows: the cells, one list per row, as long as ``header``.
+        align: one letter per column, ``l`` (left) or ``r`` (right).
+        gap: spaces between columns.
+    """
+    cells = [list(header)] + [list(r) for r in rows]
+    widths = [max(display_width(row[k]) for row in cells) for k in range(len(header))]
+    lines = []
+    for row in cells:
+        parts = []
+        for cell, width, a in zip(row, widths, align, strict=True):
+            pad = " " * (width - display_width(cell))
+            parts.append(cell + pad if a == "l" else pad + cell)
+        lines.append((" " * gap).join(parts).rstrip())
     return lines
 
 
@@ -139,8 +173,74 @@ def write_figure(result: PlanResult, path: str | Path, *, per_interval: int = 10
     fig.subplots_adjust(left=0.06, right=0.99, bottom=0.06, top=0.92, wspace=0.35, hspace=0.12)
     fig.suptitle(f"{result.problem.name}: {result.problem.objective.kind}, duration "
                  f"{traj.duration:.4g} s (dashed: limits)")
+    use_drawable_fonts(fig)
     fig.savefig(path)
     return Path(path)
+
+
+_PRIMARY_FONT = "DejaVu Sans"  # matplotlib's own font, always there
+_LAST_RESORT_FONT = "Last Resort High-Efficiency"  # shipped with recent matplotlib
+
+
+def use_drawable_fonts(fig: Any) -> None:
+    """Give every text of ``fig`` fonts that have its characters (see
+    :func:`font_families`)."""
+    from matplotlib.text import Text
+
+    texts = fig.findobj(Text)
+    families, drawable = font_families([t.get_text() for t in texts])
+    for t in texts:
+        t.set_fontfamily(families)
+        t.set_text(drawable(t.get_text()))
+
+
+def font_families(texts: list[str]) -> tuple[list[str], Any]:
+    """Font families that draw every character of ``texts``, and a function that makes a
+    text drawable with them.
+
+    DejaVu Sans first; for characters it lacks (a Thai or Chinese joint name), the
+    installed fonts that have them; then matplotlib's Last Resort font, which draws a
+    placeholder box for any other character. Characters no font can draw become ``?``,
+    so matplotlib never warns about a missing glyph.
+    """
+    from matplotlib import font_manager
+
+    def charmap(family: str) -> frozenset[int]:
+        path = font_manager.findfont(font_manager.FontProperties(family=family),
+                                     fallback_to_default=False)
+        return _charmap(path)
+
+    wanted = {ord(c) for t in texts for c in t if c.isprintable()}
+    families, missing = [_PRIMARY_FONT], wanted - charmap(_PRIMARY_FONT)
+    if missing:
+        for entry in font_manager.fontManager.ttflist:
+            if entry.name in families:
+                continue
+            covered = missing & _charmap(entry.fname)
+            if covered:
+                families.append(entry.name)
+                missing -= covered
+                if not missing:
+                    break
+    if missing and any(e.name == _LAST_RESORT_FONT for e in font_manager.fontManager.ttflist):
+        families.append(_LAST_RESORT_FONT)
+        missing = set()
+
+    def drawable(text: str) -> str:
+        return "".join("?" if ord(c) in missing or not (c.isprintable() or c == "\n") else c
+                       for c in text)
+
+    return families, drawable
+
+
+@cache
+def _charmap(path: str) -> frozenset[int]:
+    from matplotlib.ft2font import FT2Font
+
+    try:
+        return frozenset(FT2Font(path).get_charmap())
+    except (OSError, RuntimeError, ValueError):
+        return frozenset()
 
 
 def _bounds(bound: Any, j: int) -> tuple[float, float]:
@@ -149,4 +249,5 @@ def _bounds(bound: Any, j: int) -> tuple[float, float]:
     return -float(bound[j]), float(bound[j])
 
 
-__all__ = ["baseline_line", "summary_text", "usage_table", "write_figure"]
+__all__ = ["baseline_line", "display_width", "format_table", "summary_text", "usage_table",
+           "write_figure"]

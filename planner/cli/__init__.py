@@ -5,6 +5,8 @@ Each subcommand lives in its own module of this package with two functions,
 here: 0 success, 2 wrong input (:class:`~planner.errors.InputError`), 3 no solution
 (:class:`~planner.errors.NoSolutionError`), 1 an internal error (a bug); a one-line
 message, no traceback unless ``--debug``.
+
+The help texts below are what users read in a terminal: plain text, one example each.
 """
 
 from __future__ import annotations
@@ -12,8 +14,10 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import textwrap
 import traceback
 
+from planner import __version__
 from planner.errors import InputError, NoSolutionError, PlannerError
 
 EXIT_OK = 0
@@ -30,14 +34,70 @@ COMMANDS = (
     ("export-c", "export_c", "write C code of a model's rnea, fk and mass matrix"),
 )
 
+# What each command word does, in a few lines, and one example (from the repository root),
+# shown by 'planner WORD --help'.
+DETAILS = {
+    "plan": ("Solve a scenario and write its files into the output folder: trajectory.csv, "
+             "trajectory.json, trajectory.npz, report.txt, report.png (the summary figure), "
+             "ipopt.log and animation.html (opens from disk in a browser). Options given "
+             "here replace the scenario's values for this run.",
+             "planner plan scenarios/reference.yaml --out out/reference",
+             "solve the default scenario; then open out/reference/animation.html"),
+    "check": ("Validate model or scenario files without solving: each good file gets an "
+              "'ok' line; the first wrong one stops with file:line:column: key: what is "
+              "wrong. A scenario is also checked for a tool target out of reach.",
+              "planner check scenarios/reference.yaml models/chula2.yaml",
+              "check a scenario and a model file"),
+    "info": ("Print a robot model as tables: its DH parameters, joint limits and link "
+             "masses, centres of mass and inertias.",
+             "planner info models/chula2.yaml",
+             "the tables of the Chula 2 arm"),
+    "view": ("Write an offline HTML animation of a trajectory.json written by 'planner "
+             "plan'. The robot is rebuilt from the model file the JSON names unless "
+             "--model is given.",
+             "planner view out/reference/trajectory.json --out out/replay.html",
+             "rebuild the animation of an exported plan"),
+    "export-c": ("Write C source and header of a model's inverse dynamics (rnea), forward "
+                 "kinematics, mass matrix and gravity, for an arm's controller.",
+                 "planner export-c models/chula2.yaml --out out/chula2-c",
+                 "write chula2_dynamics.c and chula2_dynamics.h into out/chula2-c/"),
+}
+
+DESCRIPTION = """\
+Plan minimum-time or minimum-effort motions of a robot arm described by a DH table:
+write a scenario (YAML: robot, start, goal, limits, objective), plan it, and get a
+trajectory (CSV, JSON, NPZ), a report and an animation that opens from disk."""
+
+EPILOG = """\
+example:
+  planner plan scenarios/reference.yaml
+      solve the default scenario and write its files to out/reference/
+
+Run 'planner COMMAND --help' for the options of one command.
+exit status: 0 success, 2 wrong input (the message names the file, line and key),
+3 no solution (the message gives the reason), 1 an internal error."""
+
+
+def _command_texts(word: str, help_text: str) -> tuple[str, str]:
+    """The description and the epilog of one command's --help."""
+    text, command, what = DETAILS.get(word, (help_text[0].upper() + help_text[1:] + ".", "", ""))
+    description = textwrap.fill(text, 78)
+    epilog = f"example:\n  {command}\n      {what}" if command else ""
+    return description, epilog
+
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="planner", description=__doc__.splitlines()[0])
+    formatter = argparse.RawDescriptionHelpFormatter
+    parser = argparse.ArgumentParser(prog="planner", description=DESCRIPTION, epilog=EPILOG,
+                                     formatter_class=formatter)
+    parser.add_argument("--version", action="version", version=f"planner {__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for word, module, help_text in COMMANDS:
         mod = importlib.import_module(f"planner.cli.{module}")
-        p = sub.add_parser(word, help=help_text, description=help_text)
+        description, epilog = _command_texts(word, help_text)
+        p = sub.add_parser(word, help=help_text, description=description, epilog=epilog,
+                           formatter_class=formatter)
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                        help="show tracebacks")
         mod.add_arguments(p)

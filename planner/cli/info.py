@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from planner.model import load_model
+from planner.report import format_table
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -17,32 +18,38 @@ def run(args: argparse.Namespace) -> int:
 
 
 def summary(model) -> str:
-    """A plain-text summary of a model: DH table, limits, mass properties."""
+    """A plain-text summary of a model: DH table, limits, mass properties. Every column is
+    as wide as its widest cell, whatever the joint names."""
     lines = [f"robot {model.name} ({model.n} joints) from {model.source or '<memory>'}"]
     if model.description:
         lines.append(model.description)
     lines.append(f"gravity {list(model.gravity)} m/s^2, tool approach axis {model.tool_axis}")
     lines.append("")
-    lines.append(f"{'joint':<8}{'type':<10}{'a [m]':>9}{'alpha':>9}{'d [m]':>9}{'theta':>9}")
-    for j in model.joints:
-        lines.append(f"{j.name:<8}{j.type:<10}{j.a:>9.4g}{j.alpha:>9.4g}{j.d:>9.4g}{j.theta:>9.4g}")
+    lines += format_table(
+        ["joint", "type", "a [m]", "alpha [rad]", "d [m]", "theta [rad]"],
+        [[j.name, j.type, *(_num(x) for x in (j.a, j.alpha, j.d, j.theta))]
+         for j in model.joints], align="llrrrr")
     lines.append("")
-    lines.append(f"{'joint':<8}{'lower':>9}{'upper':>9}{'vel':>9}{'acc':>9}{'effort':>9}  units")
+    rows = []
     for j in model.joints:
         L = j.limits
-        acc = "-" if L.acceleration is None else f"{L.acceleration:.4g}"
+        acc = "-" if L.acceleration is None else _num(L.acceleration)
         unit = "rad, N m" if j.is_revolute else "m, N"
-        lines.append(
-            f"{j.name:<8}{L.lower:>9.4g}{L.upper:>9.4g}{L.velocity:>9.4g}{acc:>9}"
-            f"{L.effort:>9.4g}  {unit}"
-        )
+        rows.append([j.name, _num(L.lower), _num(L.upper), _num(L.velocity), acc,
+                     _num(L.effort), unit])
+    lines += format_table(["joint", "lower", "upper", "velocity", "accel.", "effort", "units"],
+                          rows, align="lrrrrrl")
     lines.append("")
-    lines.append(f"{'joint':<8}{'mass':>7}  {'com x, y, z [m]':<27}"
-                 "inertia Ixx, Iyy, Izz, Ixy, Ixz, Iyz [kg m^2]")
-    for j in model.joints:
-        com = " ".join(f"{x:>8.4g}" for x in j.com)
-        inertia = " ".join(f"{x:>8.4g}" for x in j.inertia)
-        lines.append(f"{j.name:<8}{j.mass:>7.4g}  {com:<27}{inertia}")
+    lines += format_table(
+        ["joint", "mass [kg]", "com x [m]", "com y [m]", "com z [m]",
+         "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz"],
+        [[j.name, _num(j.mass), *(_num(x) for x in j.com), *(_num(x) for x in j.inertia)]
+         for j in model.joints], align="l" + "r" * 10)
+    lines.append("inertias [kg m^2] about the centre of mass, in the link's frame")
     if model.payload.mass > 0:
         lines.append(f"payload {model.payload.mass:g} kg at {list(model.payload.position)} m")
     return "\n".join(lines)
+
+
+def _num(x: float) -> str:
+    return f"{x:.4g}"

@@ -66,12 +66,13 @@ def library(model: RobotModel, scheme: str) -> tuple[Path | None, str]:
         return None, "kernels evaluated by CasADi's virtual machine (compiling is off)"
     target = cache_dir() / f"plc_{_digest(model, scheme)}.so"
     if target.exists():
-        return target, f"kernels loaded from {target.name}"
+        return target, f"kernels loaded from the kernel cache ({target.name})"
     try:
         _compile(model, scheme, target)
     except (OSError, subprocess.SubprocessError) as exc:
-        return None, f"kernels evaluated by CasADi's virtual machine (compiling failed: {exc})"
-    return target, f"kernels compiled into {target}"
+        why = exc if isinstance(exc, OSError) else "the C compiler failed or timed out"
+        return None, f"kernels evaluated by CasADi's virtual machine (compiling failed: {why})"
+    return target, f"kernels compiled into the kernel cache as {target.name}"
 
 
 def _compile(model: RobotModel, scheme: str, target: Path) -> None:
