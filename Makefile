@@ -5,6 +5,11 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 DEMO_SCENARIO := scenarios/reference.yaml
+DEMO_OUT := out/reference
+# pip through the venv. setuptools announces every editable install with an
+# "Editable installation" warning (information only, not a problem); that one message is
+# ignored by its text, every other warning and error still shows.
+PIP := PYTHONWARNINGS="ignore:Editable installation" $(BIN)/python -m pip
 
 .PHONY: demo test venv lint bench clean
 
@@ -12,12 +17,15 @@ venv: $(STAMP)
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	$(PIP) install --quiet --upgrade pip
+	$(PIP) install --quiet -e '.[dev]'
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/planner plan $(DEMO_SCENARIO) --out out/reference
+	$(BIN)/planner plan $(DEMO_SCENARIO) --out $(DEMO_OUT)
+	@echo
+	@echo "The files are in $(DEMO_OUT)/ ($(CURDIR)/$(DEMO_OUT)/)."
+	@echo "Open first: $(DEMO_OUT)/animation.html in a web browser, straight from disk (no server); $(DEMO_OUT)/report.png is the summary figure."
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

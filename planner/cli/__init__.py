@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 import textwrap
 import traceback
@@ -113,6 +114,10 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("planner: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader stopped early (planner info MODEL | head): not an error
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # so that the exit's flush does not complain
+        return EXIT_OK
     except Exception as exc:
         if args.debug:
             traceback.print_exc()
@@ -130,8 +135,8 @@ def describe(exc: Exception) -> tuple[int, str]:
     if isinstance(exc, PlannerError):
         return EXIT_INPUT, f"error: {exc}"
     if isinstance(exc, OSError):
-        where = f" {exc.filename}" if exc.filename else ""
-        return EXIT_INPUT, f"error:{where}: {exc.strerror or exc}"
+        where = f" {exc.filename}:" if exc.filename else ""
+        return EXIT_INPUT, f"error:{where} {exc.strerror or exc}"
     # a bug, not a user's mistake: say so in one line
     return EXIT_INTERNAL, (f"internal error: {type(exc).__name__}: {exc} (run with --debug "
                            "for the traceback, and please report it)")
