@@ -65,18 +65,19 @@ DETAILS = {
 }
 
 DESCRIPTION = """\
-Plan minimum-time or minimum-effort motions of a robot arm described by a DH table:
-write a scenario (YAML: robot, start, goal, limits, objective), plan it, and get a
-trajectory (CSV, JSON, NPZ), a report and an animation that opens from disk."""
+Plan minimum-time or minimum-effort motions of a robot arm described by a DH
+table: write a scenario (YAML: robot, start, goal, limits, objective), plan it,
+and get a trajectory (CSV, JSON, NPZ), a report and an animation that opens
+from disk in a browser."""
 
 EPILOG = """\
 example:
   planner plan scenarios/reference.yaml
       solve the default scenario and write its files to out/reference/
 
-Run 'planner COMMAND --help' for the options of one command.
-exit status: 0 success, 2 wrong input (the message names the file, line and key),
-3 no solution (the message gives the reason), 1 an internal error."""
+Run 'planner COMMAND --help' for the options of one command, with an example.
+Exit status: 0 success, 2 wrong input (the message names the file, line and
+key), 3 no solution (the message gives the reason), 1 an internal error."""
 
 
 def _command_texts(word: str, help_text: str) -> tuple[str, str]:
