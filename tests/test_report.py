@@ -76,9 +76,10 @@ def test_a_plan_with_such_names_is_quiet_and_its_table_lines_up(tmp_path, capsys
         warnings.simplefilter("always")
         assert main(["plan", str(scenario), "--out", str(tmp_path / "out"),
                      "--no-animation"]) == 0
-    # what a user would see: warnings other than deprecations (hidden unless asked for)
+    # what a user would see: Python hides these categories unless asked for
+    hidden = (DeprecationWarning, PendingDeprecationWarning, ImportWarning, ResourceWarning)
     shown = [f"{w.category.__name__}: {w.message}" for w in seen
-             if not issubclass(w.category, DeprecationWarning)]
+             if not issubclass(w.category, hidden)]
     assert shown == []
     assert capsys.readouterr().err == ""
     report = (tmp_path / "out" / "report.txt").read_text(encoding="utf-8").splitlines()
