@@ -40,8 +40,9 @@ COMMANDS = (
 DETAILS = {
     "plan": ("Solve a scenario and write its files into the output folder: trajectory.csv, "
              "trajectory.json, trajectory.npz, report.txt, report.png (the summary figure), "
-             "ipopt.log and animation.html (opens from disk in a browser). Options given "
-             "here replace the scenario's values for this run.",
+             "ipopt.log and animation.html (opens from disk in a browser). --intervals, "
+             "--scheme, --gridpoints and --rate replace the scenario's values for this run; "
+             "exit status 3 when the problem has no solution, with the reason.",
              "planner plan scenarios/reference.yaml --out out/reference",
              "solve the default scenario; then open out/reference/animation.html"),
     "check": ("Validate model or scenario files without solving: each good file gets an "
