@@ -1,0 +1,58 @@
+"""Shape validation: bad values are InputErrors that name the field and the shape."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planner.errors import InputError
+from planner.geometry import Box, Capsule, HalfSpace, LinkCapsule, Slide, Sphere, link_sphere
+from planner.model import rpy_matrix
+
+
+@pytest.mark.parametrize(
+    ("make", "key", "text"),
+    [
+        (lambda: Sphere((0, 0, 0), -0.1, "s"), "radius", "sphere 's': must be a positive"),
+        (lambda: Sphere((0, 0), 0.1), "center", "must be 3 numbers"),
+        (lambda: Sphere((0, float("nan"), 0), 0.1), "center", "must be finite"),
+        (lambda: Sphere((0, 0, 0), "big"), "radius", "must be a number"),
+        (lambda: Capsule((0, 0, 0), (1, 0, 0), 0.0, "c"), "radius", "capsule 'c'"),
+        (lambda: Box((0, 0, 0), (1, 0, 1), name="b"), "size", "every edge length"),
+        (lambda: Box((0, 0, 0), (1, 1, 1), ((1, 0, 0), (0, 1, 0), (0, 0, -1))), "rotation",
+         "not a rotation"),
+        (lambda: Box((0, 0, 0), (1, 1, 1), ((2, 0, 0), (0, 1, 0), (0, 0, 1))), "rotation",
+         "not a rotation"),
+        (lambda: Box((0, 0, 0), (1, 1, 1), ((1, 0), (0, 1))), "rotation", "3x3"),
+        (lambda: HalfSpace((0, 0, 0), (0, 0, 0), "wall"), "normal", "must not be zero"),
+        (lambda: LinkCapsule(-1, (0, 0, 0), (1, 0, 0), 0.1), "link", "link index"),
+        (lambda: LinkCapsule(1, (0, 0, 0), (1, 0, 0), 0.1, frame=-2), "frame", "frame"),
+        (lambda: Slide(-1), "joint", "joint index"),
+    ],
+)
+def test_bad_values_raise_input_errors(make, key, text):
+    with pytest.raises(InputError, match=text) as info:
+        make()
+    assert info.value.key == key
+
+
+def test_values_are_normalised():
+    h = HalfSpace((0, 0, 1), (0, 3, 4))
+    assert np.allclose(h.normal, (0, 0.6, 0.8))
+    b = Box.from_rpy((0, 0, 0), (0.2, 0.3, 0.4), (0.1, -0.2, 0.3))
+    assert np.allclose(b.rotation_matrix, rpy_matrix(0.1, -0.2, 0.3), atol=1e-15)
+    assert np.allclose(b.half_size, (0.1, 0.15, 0.2))
+    s = link_sphere(2, (0.1, 0, 0), 0.05)
+    assert s.a == s.b and s.frame == 2
+    # a nearly orthonormal matrix (rounded file values) is accepted and made exact
+    R = np.round(rpy_matrix(0.3, 0.2, 0.1), 7)
+    box = Box((0, 0, 0), (1, 1, 1), R)
+    assert np.allclose(box.rotation_matrix.T @ box.rotation_matrix, np.eye(3), atol=1e-15)
+
+
+def test_link_shapes_are_checked_against_the_model():
+    shape = LinkCapsule(3, (0, 0, 0), (0, 0, 0.1), 0.02, b_slide=Slide(4))
+    with pytest.raises(InputError, match="slide joint 4 does not exist"):
+        shape.check_model(3)
+    with pytest.raises(InputError, match="link 3 does not exist"):
+        shape.check_model(2)
