@@ -250,7 +250,7 @@ def test_no_point_of_a_shape_moves_faster_than_the_bound(arms, name):
             assert fastest <= bound * (1 + 1e-6) + 1e-9
             if bound > 0:
                 ratio = max(ratio, fastest / bound)
-    assert ratio > 0.5  # the bound is not a vacuous constant
+    assert ratio > 0.8  # the bound is attained closely on some shape: not a vacuous constant
 
 
 @pytest.mark.parametrize("name", ["chula2", "random"])
@@ -278,3 +278,25 @@ def test_clearance_between_two_instants_keeps_the_bound(arms, name):
             assert np.all(low >= bound - 1e-12)
             tightest = min(tightest, float(np.min(low - bound)))
     assert tightest < 0.05  # the bound comes close on some interval
+
+
+def test_ipopt_solves_with_the_clearances_as_constraints(arms):
+    """The use the collocation will make of them: the configuration nearest to one that
+    collides, with every clearance >= a margin; IPOPT converges to a feasible point."""
+    import casadi as ca
+
+    robot = arms["chula2"]
+    clear = Clearances(robot, OBSTACLES[:2] + OBSTACLES[3:])
+    margin = 0.005
+    target = np.array([0.19, 0.35, -0.03, -0.96, 0.3])  # the wrist link in the pillar
+    assert clear(target).min() < 0
+    q = ca.SX.sym("q", robot.n)
+    nlp = {"x": q, "f": ca.sumsqr(q - target), "g": clear.function(q)}
+    solver = ca.nlpsol("s", "ipopt", nlp, {"ipopt.print_level": 0, "print_time": False})
+    sol = solver(x0=np.zeros(robot.n), lbg=margin, ubg=np.inf,
+                 lbx=robot.model.lower(), ubx=robot.model.upper())
+    assert solver.stats()["success"]
+    q_star = np.array(sol["x"]).ravel()
+    exact = Clearances(robot, clear.obstacles, smoothing=0.0)(q_star)
+    assert exact.min() >= margin - 1e-7
+    assert np.isclose(clear(q_star).min(), margin, atol=1e-6)  # the constraint binds

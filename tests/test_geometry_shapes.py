@@ -56,3 +56,11 @@ def test_link_shapes_are_checked_against_the_model():
         shape.check_model(3)
     with pytest.raises(InputError, match="link 3 does not exist"):
         shape.check_model(2)
+
+
+def test_every_public_name_resolves():
+    import planner.geometry as geometry
+
+    assert geometry.__all__ == sorted(geometry.__all__, key=lambda s: (not s.isupper(), s))
+    for name in geometry.__all__:
+        assert getattr(geometry, name) is not None
