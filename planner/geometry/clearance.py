@@ -19,6 +19,7 @@ Shapes that no joint moves (the base post) are not paired with obstacles unless 
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
@@ -34,7 +35,9 @@ from planner.geometry.distance import (
 )
 from planner.geometry.shapes import LinkCapsule, Obstacle
 from planner.geometry.skeleton import default_link_shapes
-from planner.robot import Robot
+from planner.robot import BATCH_CHUNK, Robot
+
+_IDS = itertools.count()  # distinct Function names: the Robot caches maps by name
 
 
 def _obstacle_label(obstacle: Obstacle, index: int) -> str:
@@ -182,11 +185,12 @@ class Clearances:
                                                f"{s2.name or f'shape {m}'}", k, other=m))
         c = ca.vertcat(*values) if values else ca.SX(0, 1)
         self.pairs: tuple[ClearancePair, ...] = tuple(pairs)
-        self.function = ca.Function("clearances", [q], [c], ["q"], ["clearance"])
+        uid = next(_IDS)
+        self.function = ca.Function(f"clearances_{uid}", [q], [c], ["q"], ["clearance"])
         self.jacobian = ca.Function("clearances_jacobian", [q], [ca.jacobian(c, q)],
                                     ["q"], ["dclearance_dq"])
         flat = ca.vertcat(*[ca.vertcat(a, b) for a, b in ends]) if ends else ca.SX(0, 1)
-        self.segments = ca.Function("link_segments", [q], [flat], ["q"], ["ends"])
+        self.segments = ca.Function(f"link_segments_{uid}", [q], [flat], ["q"], ["ends"])
 
         w = shape_speed_weights(robot.model, self.shapes)
         rows = [w[p.shape] + (0.0 if p.other is None else w[p.other]) for p in pairs]
@@ -209,9 +213,17 @@ class Clearances:
         Q = np.atleast_2d(np.asarray(q, dtype=float))
         if Q.ndim != 2 or Q.shape[1] != self.robot.n:
             raise ValueError(f"q must have shape (N, {self.robot.n}), got {np.shape(q)}")
+        count = Q.shape[0]
         if self.size == 0:
-            return np.zeros((Q.shape[0], 0))
-        return self.robot.evaluate_batch(self.function, Q)[0]
+            return np.zeros((count, 0))
+        # Pad to a power of two (or a whole number of chunks): few distinct map sizes.
+        if count <= BATCH_CHUNK:
+            padded = 1 << max(count - 1, 0).bit_length()
+        else:
+            padded = -(-count // BATCH_CHUNK) * BATCH_CHUNK
+        if padded > count:
+            Q = np.vstack([Q, np.repeat(Q[-1:], padded - count, axis=0)])
+        return self.robot.evaluate_batch(self.function, Q)[0][:count]
 
     def segments_at(self, q) -> np.ndarray:
         """End points of every shape in the base frame [m], shape (k, 2, 3)."""
