@@ -25,7 +25,10 @@ So every point of the shape moves no faster than
 .. math:: v(\dot q) = \sum_j w_j |\dot q_j|,
 
 with the weights of :func:`shape_speed_weights` (independent of q: valid over any
-interval). Two moving shapes approach each other no faster than ``v_A + v_B``.
+interval). Two moving shapes approach each other no faster than ``v_A + v_B``; for
+two link shapes in frames ``f_A <= f_B`` the joints ``1..f_A`` move both as one rigid
+body and change no distance between them (seen from frame ``f_A``, only the joints
+after it move anything), so their weights drop out of the sum.
 
 **The bound between two instants.** Let ``c(t)`` be the signed distance of two convex
 shapes while their points move at most at speed ``V`` (relative). For every unit

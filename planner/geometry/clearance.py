@@ -139,7 +139,9 @@ class Clearances:
         segments: ``q -> end points``, (6 k,): a, b of each shape in the base frame.
         pairs: one :class:`ClearancePair` per entry; :attr:`names` their names.
         speed_weights: (m, n): no two points of an entry's shapes approach faster than
-            ``speed_weights[i] @ |qd|`` (:mod:`planner.geometry.bound`).
+            ``speed_weights[i] @ |qd|`` (:mod:`planner.geometry.bound`); for a self
+            pair whose shapes are in frames f1 <= f2 the joints 1..f1 are left out
+            (they move both shapes as one rigid body, which changes no distance).
     """
 
     def __init__(
@@ -193,7 +195,15 @@ class Clearances:
         self.segments = ca.Function(f"link_segments_{uid}", [q], [flat], ["q"], ["ends"])
 
         w = shape_speed_weights(robot.model, self.shapes)
-        rows = [w[p.shape] + (0.0 if p.other is None else w[p.other]) for p in pairs]
+        rows = []
+        for p in pairs:
+            if p.other is None:
+                rows.append(w[p.shape])
+            else:  # joints 1..f move both shapes rigidly together: no relative motion
+                f = min(self.shapes[p.shape].frame, self.shapes[p.other].frame)
+                row = w[p.shape] + w[p.other]
+                row[:f] = 0.0
+                rows.append(row)
         self.speed_weights = np.array(rows).reshape(len(pairs), robot.n)
 
     @property
