@@ -76,3 +76,21 @@ def test_an_exhausted_budget_is_a_failure_with_a_reason(pillar):
     assert not result.success
     assert "no collision-free path found in 1 iterations" in result.message
     assert result.waypoints.shape == (0, 5)
+
+
+def test_closest_approaches_along_the_found_path(pillar):
+    from planner.geometry import closest_approaches
+
+    result = find_path(pillar, START, GOAL, margin=MARGIN, seed=3)
+    s = np.linspace(0.0, 1.0, 201)[:, None]
+    w = result.waypoints
+    Q = np.vstack([a + s * (b - a) for a, b in zip(w[:-1], w[1:], strict=True)])
+    t = np.linspace(0.0, 2.0, len(Q))
+    rows = closest_approaches(pillar, t, Q)
+    assert [r.obstacle for r in rows] == ["obstacle 'pillar'", "obstacle 'table'", "self"]
+    C = pillar.batch(Q)
+    for r in rows:
+        cols = [k for k, p in enumerate(pillar.pairs) if p.name.endswith(r.obstacle)
+                or (r.obstacle == "self" and p.obstacle is None)]
+        assert r.clearance == C[:, cols].min() >= MARGIN
+        assert t[r.index] == r.time and r.pair in pillar.names

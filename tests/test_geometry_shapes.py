@@ -64,3 +64,40 @@ def test_every_public_name_resolves():
     assert geometry.__all__ == sorted(geometry.__all__, key=lambda s: (not s.isupper(), s))
     for name in geometry.__all__:
         assert getattr(geometry, name) is not None
+
+
+def test_obstacles_from_mappings():
+    from planner.geometry import obstacle_from_mapping
+
+    s = obstacle_from_mapping({"center": [0.5, 0.32, 0.4], "radius": 0.1})
+    assert s == Sphere((0.5, 0.32, 0.4), 0.1)
+    b = obstacle_from_mapping({"center": [0, 0, 0], "size": [1, 2, 3], "rpy": [0, 0, 0.5],
+                               "name": "fixture"})
+    assert b.name == "fixture" and np.allclose(b.rotation_matrix, rpy_matrix(0, 0, 0.5))
+    assert obstacle_from_mapping({"center": [0, 0, 0], "size": [1, 1, 1]}).rotation[0][0] == 1
+    c = obstacle_from_mapping({"a": [0, 0, 0], "b": [0, 0, 1], "radius": 0.05})
+    assert isinstance(c, Capsule)
+    h = obstacle_from_mapping({"point": [0, 0, 0], "normal": [0, 0, 2]})
+    assert h.normal == (0.0, 0.0, 1.0)
+
+
+@pytest.mark.parametrize(
+    ("data", "key", "text"),
+    [
+        ("ball", "obstacles[1]", "must be a mapping"),
+        ({"center": [0, 0, 0], "radius": 0.1, "colour": "red"}, "obstacles[1].colour",
+         "unknown key for a sphere"),
+        ({"center": [0, 0, 0]}, "obstacles[1].radius", "a sphere needs 'radius'"),
+        ({"center": [0, 0, 0], "radius": -1}, "obstacles[1].radius", "positive"),
+        ({"center": [0, 0, 0], "size": [1, 1, 1], "rpy": [0, 0, 0],
+          "rotation": np.eye(3).tolist()}, "obstacles[1].rotation", "not both"),
+        ({"point": [0, 0, 0]}, "obstacles[1].normal", "a half-space needs 'normal'"),
+        ({"a": [0, 0, 0], "b": [1, 0], "radius": 0.1}, "obstacles[1].b", "3 numbers"),
+    ],
+)
+def test_bad_obstacle_mappings_name_the_key(data, key, text):
+    from planner.geometry import obstacle_from_mapping
+
+    with pytest.raises(InputError, match=text) as info:
+        obstacle_from_mapping(data, key="obstacles[1]")
+    assert info.value.key == key

@@ -41,8 +41,10 @@ from planner.geometry.shapes import (
     Slide,
     Sphere,
     link_sphere,
+    obstacle_from_mapping,
 )
 from planner.geometry.skeleton import default_link_shapes, derived_link_radii
+from planner.geometry.summary import ClosestApproach, closest_approaches
 
 __all__ = [
     "DEFAULT_SMOOTHING",
@@ -50,6 +52,7 @@ __all__ = [
     "Capsule",
     "ClearancePair",
     "Clearances",
+    "ClosestApproach",
     "HalfSpace",
     "LinkCapsule",
     "Obstacle",
@@ -69,6 +72,7 @@ __all__ = [
     "capsule_sphere_distance",
     "capsule_sphere_expr",
     "capsule_sphere_function",
+    "closest_approaches",
     "default_link_shapes",
     "derived_link_radii",
     "find_path",
@@ -77,6 +81,7 @@ __all__ = [
     "link_sphere",
     "max_point_speed",
     "obstacle_distance_expr",
+    "obstacle_from_mapping",
     "segment_is_free",
     "segment_segment_expr",
     "shape_speed_weights",

@@ -40,7 +40,8 @@ from planner.robot import BATCH_CHUNK, Robot
 _IDS = itertools.count()  # distinct Function names: the Robot caches maps by name
 
 
-def _obstacle_label(obstacle: Obstacle, index: int) -> str:
+def obstacle_label(obstacle: Obstacle, index: int) -> str:
+    """``"obstacle 'name'"``, or ``"obstacle 2 (box)"`` for an unnamed one."""
     kind = type(obstacle).__name__.lower()
     return f"obstacle '{obstacle.name}'" if obstacle.name else f"obstacle {index} ({kind})"
 
@@ -173,7 +174,7 @@ class Clearances:
                 values.append(obstacle_distance_expr(a, b, shape.radius, obstacle,
                                                      self.smoothing))
                 pairs.append(ClearancePair(f"{shape.name or f'shape {k}'} vs "
-                                           f"{_obstacle_label(obstacle, m)}", k, obstacle=m))
+                                           f"{obstacle_label(obstacle, m)}", k, obstacle=m))
         if self_collision:
             for k, s1 in enumerate(self.shapes):
                 for m in range(k + 1, len(self.shapes)):

@@ -252,3 +252,65 @@ def link_sphere(link: int, center, radius: float, frame: int | None = None,
                 name: str = "") -> LinkCapsule:
     """A sphere attached to the arm: the capsule whose end points are both ``center``."""
     return LinkCapsule(link, center, center, radius, frame=frame, name=name)
+
+
+_OBSTACLE_KEYS = {
+    "sphere": ("center", "radius"),
+    "box": ("center", "size", "rpy", "rotation"),
+    "capsule": ("a", "b", "radius"),
+    "half-space": ("point", "normal"),
+}
+
+
+def obstacle_from_mapping(data, key: str = "obstacle") -> Obstacle:
+    """An obstacle from a plain mapping (as read from YAML), its kind told by its keys.
+
+    ``{center, radius}`` a sphere; ``{center, size, rpy | rotation}`` a box (rpy [rad],
+    default no rotation); ``{a, b, radius}`` a capsule; ``{point, normal}`` a
+    half-space; each with an optional ``name``.
+
+    Args:
+        data: the mapping.
+        key: its dotted path, prefixed to the key of every error (``obstacles[2]``).
+
+    Raises:
+        InputError: not a mapping, an unknown or missing key, or a bad value.
+    """
+    if not isinstance(data, dict):
+        raise InputError("an obstacle must be a mapping such as {center: [x, y, z], "
+                         "radius: r}", key=key)
+    fields = set(data) - {"name"}
+    name = str(data.get("name", ""))
+    if "size" in fields:
+        kind = "box"
+    elif "normal" in fields or "point" in fields:
+        kind = "half-space"
+    elif "a" in fields or "b" in fields:
+        kind = "capsule"
+    else:
+        kind = "sphere"
+    allowed = _OBSTACLE_KEYS[kind]
+    unknown = sorted(fields - set(allowed))
+    if unknown:
+        raise InputError(f"unknown key for a {kind} (allowed: {', '.join(allowed)}, name)",
+                         key=f"{key}.{unknown[0]}")
+    required = {"box": ("center", "size")}.get(kind, allowed)
+    for k in required:
+        if k not in data:
+            raise InputError(f"a {kind} needs '{k}' (keys: {', '.join(allowed)}, name)",
+                             key=f"{key}.{k}")
+    try:
+        if kind == "sphere":
+            return Sphere(data["center"], data["radius"], name)
+        if kind == "capsule":
+            return Capsule(data["a"], data["b"], data["radius"], name)
+        if kind == "half-space":
+            return HalfSpace(data["point"], data["normal"], name)
+        if "rpy" in data and "rotation" in data:
+            raise InputError("give the orientation as rpy or as rotation, not both",
+                             key="rotation")
+        if "rotation" in data:
+            return Box(data["center"], data["size"], data["rotation"], name)
+        return Box.from_rpy(data["center"], data["size"], data.get("rpy", (0, 0, 0)), name)
+    except InputError as err:
+        raise InputError(err.reason, key=f"{key}.{err.key}" if err.key else key) from None
