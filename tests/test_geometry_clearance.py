@@ -300,3 +300,28 @@ def test_ipopt_solves_with_the_clearances_as_constraints(arms):
     exact = Clearances(robot, clear.obstacles, smoothing=0.0)(q_star)
     assert exact.min() >= margin - 1e-7
     assert np.isclose(clear(q_star).min(), margin, atol=1e-6)  # the constraint binds
+
+
+def test_custom_link_shapes_with_spheres_and_slides(arms):
+    """Shapes other than the defaults: a sphere at the tool, a capsule whose first end
+    slides with the quill, given in another frame than their link's."""
+    from planner.geometry import LinkCapsule, Slide, link_sphere
+
+    robot = arms["chula2"]
+    model = robot.model
+    shapes = (
+        LinkCapsule(1, (-0.3, 0, 0), (0, 0, 0), 0.03, name="arm 1"),
+        LinkCapsule(3, (0, 0, -0.05), (0, 0, 0.02), 0.02, frame=2,
+                    a_slide=Slide(2, (0, 0, 1)), name="quill tip"),
+        link_sphere(5, (0.02, 0, 0), 0.03, name="tool ball"),
+    )
+    clear = Clearances(robot, OBSTACLES, shapes=shapes, smoothing=0.0)
+    assert "arm 1 vs tool ball" in clear.names
+    rng = np.random.default_rng(26)
+    for q in random_q(model, rng, 30):
+        caps = posed_capsules(model, shapes, q)
+        ref = [coal_distance(caps[p.shape], OBSTACLES[p.obstacle]) if p.obstacle is not None
+               else coal_distance(caps[p.shape], caps[p.other]) for p in clear.pairs]
+        assert np.max(np.abs(clear(q) - np.array(ref))) < 1e-9
+    seg = clear.segments_at(np.array([0, 0, -0.1, 0, 0]))
+    assert np.allclose(seg[1], [[0.55, 0, 0.4 - 0.15], [0.55, 0, 0.4 + 0.02]])

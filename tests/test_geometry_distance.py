@@ -219,3 +219,29 @@ def test_gradients_are_finite_in_degenerate_configurations():
         hess = ca.Function("h", [a, b], [ca.hessian(expr, ca.vertcat(a, b))[0]])
         assert np.all(np.isfinite(np.array(grad(pa, pb))))
         assert np.all(np.isfinite(np.array(hess(pa, pb))))
+
+
+def test_capsule_box_special_placements_agree_with_coal():
+    """Parallel to a face above it (a constant piece of the distance), along an edge's
+    direction off a corner, end points in the face, edge and corner regions, along a
+    box axis through the box."""
+    box = Box.from_rpy((0.1, -0.2, 0.3), (0.4, 0.2, 0.3), (0.3, -0.5, 1.1))
+    R, c = box.rotation_matrix, np.array(box.center)
+
+    def world(p):
+        return R @ np.asarray(p, float) + c
+
+    local_segments = [
+        ([-0.1, 0.0, 0.25], [0.1, 0.0, 0.25]),  # over the top face, parallel
+        ([-0.5, 0.0, 0.25], [0.5, 0.0, 0.25]),  # longer than the face, parallel
+        ([0.3, 0.2, -0.3], [0.3, 0.2, 0.3]),  # along z beside the x-y edge
+        ([0.25, 0.15, 0.2], [0.6, 0.5, 0.6]),  # from the corner region outwards
+        ([0.0, 0.0, -0.5], [0.0, 0.0, 0.5]),  # along z through the box
+        ([0.0, 0.0, 0.0], [0.0, 0.0, 0.0]),  # a point at the centre
+        ([0.3, -0.3, 0.0], [0.3, 0.3, 0.0]),  # crossing the x face's normal line
+    ]
+    for a, b in local_segments:
+        for r in (0.01, 0.2):
+            cap = Capsule(world(a), world(b), r)
+            ref = coal_distance(cap, box)
+            assert abs(signed_distance(cap, box, 0.0) - ref) < 1e-7, (a, b, r)
