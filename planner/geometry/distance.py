@@ -148,11 +148,13 @@ def segment_segment_expr(p1, q1, p2, q2, smoothing: float = 0.0):
 
     Parallel segments: when the sine of their angle is below ``PARALLEL_SINE`` the line
     candidate is replaced by the pair ``(p1, p2)``; the end-point candidates then
-    exceed the distance ``h`` by at most ``sqrt(h^2 + (L sin)^2) - h <= min(L sin,
-    (L sin)^2 / (2 h))``, ``L`` the shorter length (slide both closest points by the
-    same length along their segments to the first end point: the pair's offset grows
-    by at most that length times the angle, at right angles to the closest offset).
-    For exactly parallel segments an end point is always part of a closest pair: exact.
+    exceed the distance ``h`` by at most ``sqrt(h^2 + (L delta)^2) - h <= min(L delta,
+    (L delta)^2 / (2 h))``, ``L`` the shorter length, ``delta = |u1 - u2| =
+    2 sin(angle / 2)`` for the unit directions (slide both closest points by the same
+    length along their segments to the first end point: the offset, at right angles to
+    both directions at an interior closest pair, gains at most that length times
+    ``delta``, at right angles to itself). For exactly parallel segments an end point
+    is always part of a closest pair: exact.
     """
     d1 = q1 - p1
     d2 = q2 - p2
