@@ -5,7 +5,7 @@ Each is a field of ``problem.collocation`` (a
 scenario file does not set (its field declares no scenario key).
 
 - ``regularization``: weight [-] of the smoothing term added to minimum-time objectives
-  (see :func:`planner.collocation.transcription.smoothing_weights`); 0 turns it off.
+  (see :func:`planner.collocation.nlp.transcription.smoothing_weights`); 0 turns it off.
 - ``interior_bounds``: bound the inner Bernstein coefficients of each interval's
   velocity, acceleration and effort interpolants in the NLP (see
   :meth:`planner.collocation.schemes.Scheme.interior_bounds`).
