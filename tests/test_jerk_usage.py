@@ -8,8 +8,13 @@ import pinocchio as pin
 import pytest
 from scipy.interpolate import PPoly
 
-from planner.jerk.usage import (JerkSamples, dense_jerk_samples, effort_rate_batch,
-                                effort_rate_function, jerk_usage)
+from planner.jerk.usage import (
+    JerkSamples,
+    dense_jerk_samples,
+    effort_rate_batch,
+    effort_rate_function,
+    jerk_usage,
+)
 from planner.pinocchio_model import to_pinocchio
 
 

@@ -68,8 +68,9 @@ def test_profile_is_the_integral_of_its_jerk():
         pos, vel, acc, jerk = p.evaluate(t)
         assert np.all(np.abs(jerk) <= J * (1 + 1e-12))
 
-        def integrate(y, y0):
-            return y0 + np.concatenate([[0.0], np.cumsum((y[1:] + y[:-1]) / 2 * np.diff(t))])
+        dt = np.diff(t)
+        def integrate(y, y0, dt=dt):
+            return y0 + np.concatenate([[0.0], np.cumsum((y[1:] + y[:-1]) / 2 * dt)])
 
         a_int = integrate(jerk, 0.0)
         v_int = integrate(a_int, 0.0)
