@@ -40,6 +40,7 @@ import numpy as np
 
 from planner.errors import InputError, NoSolutionError
 from planner.jerk.compose import compose
+from planner.jerk.margins import MARGIN, initial_factors, tighten
 from planner.jerk.path_expr import path_derivatives_expr
 from planner.jerk.usage import JerkUsage, dense_jerk_samples, effort_rate_expr, jerk_usage
 from planner.limits import Limits
@@ -50,9 +51,7 @@ from planner.robot import Robot
 from planner.trajectory import LimitUsage, Samples, Trajectory, compute_limit_usage
 
 DENSE = 20  # samples per piece of the dense check
-MARGIN = 1e-6  # every solve's bounds are this fraction inside the true ones
 MAX_ROUNDS = 4
-MARGIN_STEP = 1e-3  # extra tightening per round, as a fraction
 
 
 @dataclass(eq=False)
@@ -291,7 +290,7 @@ def retime_jerk(robot: Robot, path: JointPath, lower, upper, velocity, accelerat
     problem = _Timing(robot, path, int(intervals), int(checks), rate is not None)
     build_time = time.perf_counter() - started - toppra_time
 
-    factors = {k: np.full(n, 1.0 - MARGIN) for k in bounds}
+    factors = initial_factors(bounds, n)
     notes: list[str] = []
     iterations = 0
     solve_started = time.perf_counter()
@@ -306,18 +305,9 @@ def retime_jerk(robot: Robot, path: JointPath, lower, upper, velocity, accelerat
         t = np.linspace(0.0, T, int(intervals) + 1)
         traj, usage, jusage = _build_and_check(robot, path, limits, bounds, rate, t, s, sd,
                                                sdd, u)
-        over = {k: (usage.usage[k] if k in usage.usage else jusage.usage[k]) > 1.0
-                for k in bounds}
-        if not any(o.any() for o in over.values()):
+        used = {k: (usage.usage[k] if k in usage.usage else jusage.usage[k]) for k in bounds}
+        if not tighten(factors, used, robot.joint_names, solves, notes):
             break
-        for kind, mask in over.items():
-            used = usage.usage[kind] if kind in usage.usage else jusage.usage[kind]
-            for j in np.flatnonzero(mask):
-                notes.append(f"solve {solves}: {kind} of {robot.joint_names[j]} exceeded its "
-                             f"limit by {100 * (used[j] - 1):.2g} % between check points; "
-                             "tightened for the next solve")
-            excess = used[mask] - 1.0
-            factors[kind][mask] *= (1 - np.clip(excess, MARGIN, MARGIN_STEP)) / (1 + excess)
     else:
         raise NoSolutionError(f"the jerk-limited timing still exceeds a limit on the dense "
                               f"grid after {max_rounds} solves (worst usage "

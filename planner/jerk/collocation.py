@@ -1,0 +1,309 @@
+r"""Minimum-time joint-space motion with the jerk as a piecewise-constant control.
+
+On ``N`` equal intervals of a free duration ``T`` (``h = T / N``) the states are the
+joint positions, velocities and accelerations ``x_k = (q_k, qd_k, qdd_k)`` at the nodes
+and the control is the jerk ``u_k``, constant on interval k and integrated exactly:
+
+.. math::
+    q_{k+1} &= q_k + \dot q_k h + \ddot q_k h^2/2 + u_k h^3/6, \\
+    \dot q_{k+1} &= \dot q_k + \ddot q_k h + u_k h^2/2, \qquad
+    \ddot q_{k+1} = \ddot q_k + u_k h .
+
+So ``q(t)`` is a C2 piecewise cubic: the exported accelerations are continuous, the jerk
+bound ``|u_k| <= J`` holds at every instant and the acceleration bound, on the linear
+``qdd``, at every instant too (both are bounds of the decision variables). Positions,
+velocities, efforts ``tau = rnea(q, qd, qdd)`` and the effort rate ``d tau/dt``
+(:func:`planner.jerk.usage.effort_rate_expr`, with the interval's own jerk) are
+constrained at check points: both ends of each interval and ``checks`` evenly spaced
+interior points. The motion starts and ends at rest with zero acceleration.
+
+The exact piecewise cubic is checked on a dense grid; a velocity, effort or effort-rate
+limit exceeded between check points is tightened by its excess and the problem re-solved
+from the last solution.
+
+The initial guess moves every joint along one seven-segment profile
+(:mod:`planner.profiles.seven_segment`) of unit limits, slowed until each joint is within
+its own velocity, acceleration and jerk limits.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+from scipy.interpolate import PPoly
+
+from planner.errors import InputError, NoSolutionError
+from planner.jerk.margins import initial_factors, tighten
+from planner.jerk.usage import JerkUsage, dense_jerk_samples, effort_rate_expr, jerk_usage
+from planner.limits import Limits
+from planner.profiles.seven_segment import seven_segment
+from planner.robot import Robot
+from planner.trajectory import LimitUsage, Samples, Trajectory, compute_limit_usage
+
+DENSE = 20
+MAX_ROUNDS = 4
+CHECKED = ("velocity", "effort", "effort_rate")  # constrained at check points only
+
+
+@dataclass(eq=False)
+class JerkPlanStats:
+    """Outcome of :func:`plan_jerk`.
+
+    Attributes:
+        duration: the minimum time [s]; guess_duration: that of the initial guess [s].
+        status: IPOPT's return status of the last solve; iterations: all solves together;
+        solves: IPOPT solves (1 when no limit needed tightening); intervals: N.
+        usage: dense-grid usage of position, velocity, acceleration and effort limits.
+        jerk_usage: dense-grid usage of the jerk and (when given) effort-rate limits.
+        times: node times [s], shape (N+1,); q, qd, qdd: states at the nodes, (N+1, n);
+            u: jerk on each interval, (N, n).
+        build_time, solve_time: wall times [s]; notes: what was done.
+    """
+
+    duration: float
+    guess_duration: float
+    status: str
+    iterations: int
+    solves: int
+    intervals: int
+    usage: LimitUsage
+    jerk_usage: JerkUsage
+    times: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    u: np.ndarray
+    build_time: float
+    solve_time: float
+    notes: list[str] = field(default_factory=list)
+
+
+def _positive(name: str, value, n: int) -> np.ndarray:
+    arr = np.broadcast_to(np.asarray(value, float), (n,)).copy()
+    if np.any(np.isnan(arr)) or np.any(arr <= 0):
+        raise InputError(f"must be {n} bounds > 0 (inf for none), got {arr.tolist()}",
+                         key=f"limits.{name}")
+    return arr
+
+
+def seven_segment_guess(q_start: np.ndarray, q_goal: np.ndarray, velocity, acceleration,
+                        jerk, N: int):
+    """Every joint on one unit seven-segment shape, slowed to the slowest joint's limits:
+    (T, q, qd, qdd, u) on N equal intervals ((N+1, n) states, (N, n) jerks)."""
+    D = q_goal - q_start
+    unit = seven_segment(1.0, 1.0, 1.0, 1.0)
+    with np.errstate(divide="ignore"):
+        c = max(1e-6, float(np.max(np.concatenate([
+            np.abs(D) / velocity, np.sqrt(np.abs(D) / acceleration),
+            np.cbrt(np.abs(D) / jerk)]))))
+    T = c * unit.duration
+    t = np.linspace(0.0, T, N + 1)
+    p, v, a, _ = unit.evaluate(t / c)
+    q = q_start + np.outer(p, D)
+    qd, qdd = np.outer(v / c, D), np.outer(a / c**2, D)
+    u = np.diff(qdd, axis=0) / (T / N)
+    return T, q, qd, qdd, u
+
+
+class _Collocation:
+    """The NLP for one robot, mesh and set of check points."""
+
+    def __init__(self, robot: Robot, N: int, checks: int, with_rate: bool) -> None:
+        n = robot.n
+        self.N, self.n = N, n
+        q, qd, qdd, u = (ca.SX.sym(name, n) for name in ("q", "qd", "qdd", "u"))
+        rows = [q, qd, robot.functions.rnea(q, qd, qdd)]
+        self.kinds = ["position", "velocity", "effort"]
+        if with_rate:
+            rows.append(effort_rate_expr(robot.functions.rnea, q, qd, qdd, u))
+            self.kinds.append("effort_rate")
+        point = ca.Function("point", [q, qd, qdd, u], [ca.vertcat(*rows)])
+        theta = np.linspace(0.0, 1.0, checks + 2)
+        self.points = N * len(theta)
+
+        self.p = ca.MX.sym("p", 1 + 4 * n)  # scales of T, q, qd, qdd, u
+        self.nz = 1 + 3 * n * (N + 1) + n * N
+        z = self.z = ca.MX.sym("z", self.nz)
+        sc = [self.p[1 + m * n:1 + (m + 1) * n] for m in range(4)]
+        T = z[0] * self.p[0]
+        X = ca.reshape(z[1:1 + 3 * n * (N + 1)], 3 * n, N + 1)
+        Q, QD, QDD = (X[m * n:(m + 1) * n, :] * ca.repmat(sc[m], 1, N + 1) for m in range(3))
+        U = ca.reshape(z[1 + 3 * n * (N + 1):], n, N) * ca.repmat(sc[3], 1, N)
+        h = T / N
+        dyn = [Q[:, 1:] - (Q[:, :-1] + QD[:, :-1] * h + QDD[:, :-1] * h**2 / 2
+                           + U * h**3 / 6),
+               QD[:, 1:] - (QD[:, :-1] + QDD[:, :-1] * h + U * h**2 / 2),
+               QDD[:, 1:] - (QDD[:, :-1] + U * h)]
+        dyn = [d / ca.repmat(sc[m], 1, N) for m, d in enumerate(dyn)]
+        Ps = [[], [], [], []]
+        for th in theta:
+            d = th * h
+            Ps[0].append(Q[:, :-1] + QD[:, :-1] * d + QDD[:, :-1] * d**2 / 2 + U * d**3 / 6)
+            Ps[1].append(QD[:, :-1] + QDD[:, :-1] * d + U * d**2 / 2)
+            Ps[2].append(QDD[:, :-1] + U * d)
+            Ps[3].append(U)
+        values = point.map(self.points, "serial")(*(ca.horzcat(*P) for P in Ps))
+        self.rows = values.shape[0]
+        g = ca.vertcat(*(ca.vec(d) for d in dyn), ca.vec(values))
+        self.n_dyn = 3 * n * N
+        opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+                "ipopt.max_iter": 3000, "ipopt.tol": 1e-9, "ipopt.constr_viol_tol": 1e-9,
+                "ipopt.acceptable_tol": 1e-6}
+        self.solver = ca.nlpsol("jerk_collocation", "ipopt",
+                                {"x": z, "p": self.p, "f": z[0], "g": g}, opts)
+
+    def solve(self, z0, scales, q_start, q_goal, box: dict[str, np.ndarray],
+              rows: dict[str, tuple[np.ndarray, np.ndarray]]):
+        """Solve from ``z0``; ``box``: |qdd|, |u| bounds; ``rows``: (lo, hi) of each
+        checked kind; ``scales``: (1 + 4 n,)."""
+        n, N = self.n, self.N
+        sc = [scales[1 + m * n:1 + (m + 1) * n] for m in range(4)]
+        lo_x = np.zeros((3 * n, N + 1))
+        hi_x = np.zeros((3 * n, N + 1))
+        lo_x[:n], hi_x[:n] = -np.inf, np.inf
+        lo_x[n:2 * n], hi_x[n:2 * n] = -np.inf, np.inf
+        lo_x[2 * n:], hi_x[2 * n:] = (-box["acceleration"] / sc[2])[:, None], (
+            box["acceleration"] / sc[2])[:, None]
+        for col, qe in ((0, q_start), (N, q_goal)):
+            lo_x[:n, col] = hi_x[:n, col] = qe / sc[0]
+            lo_x[n:, col] = hi_x[n:, col] = 0.0
+        lo_u = np.repeat((-box["jerk"] / sc[3])[:, None], N, axis=1)
+        lbx = np.concatenate([[1e-6 / scales[0]], lo_x.ravel(order="F"),
+                              lo_u.ravel(order="F")])
+        ubx = np.concatenate([[np.inf], hi_x.ravel(order="F"), (-lo_u).ravel(order="F")])
+        lo_p = np.concatenate([rows[k][0] for k in self.kinds])
+        hi_p = np.concatenate([rows[k][1] for k in self.kinds])
+        lbg = np.concatenate([np.zeros(self.n_dyn), np.tile(lo_p, self.points)])
+        ubg = np.concatenate([np.zeros(self.n_dyn), np.tile(hi_p, self.points)])
+        sol = self.solver(x0=z0, p=scales, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        return np.asarray(sol["x"]).ravel(), self.solver.stats()
+
+
+def _pack(T, q, qd, qdd, u, scales, n):
+    sc = [scales[1 + m * n:1 + (m + 1) * n] for m in range(4)]
+    X = np.hstack([q / sc[0], qd / sc[1], qdd / sc[2]])  # (N+1, 3n): node-major
+    return np.concatenate([[T / scales[0]], X.ravel(), (u / sc[3]).ravel()])
+
+
+def _unpack(z, scales, n, N):
+    sc = [scales[1 + m * n:1 + (m + 1) * n] for m in range(4)]
+    T = z[0] * scales[0]
+    X = z[1:1 + 3 * n * (N + 1)].reshape(N + 1, 3 * n)
+    q, qd, qdd = (X[:, m * n:(m + 1) * n] * sc[m] for m in range(3))
+    u = z[1 + 3 * n * (N + 1):].reshape(N, n) * sc[3]
+    return T, q, qd, qdd, u
+
+
+def cubic_trajectory(t, q, qd, qdd, u) -> PPoly:
+    """The exact piecewise cubic of the states and jerks, a vector-valued PPoly."""
+    c = np.stack([u / 6, qdd[:-1] / 2, qd[:-1], q[:-1]])  # (4, N, n)
+    return PPoly(c, t, extrapolate=True)
+
+
+def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleration, effort,
+              jerk, effort_rate=None, *, intervals: int = 50, checks: int = 1,
+              max_rounds: int = MAX_ROUNDS) -> tuple[Trajectory, JerkPlanStats]:
+    """Minimum-time rest-to-rest motion (zero acceleration at both ends) from
+    ``q_start`` to ``q_goal`` under jerk and, optionally, effort-rate limits (see the
+    module docstring).
+
+    Args:
+        robot: the arm.
+        q_start, q_goal: joint positions [rad or m], shape (n,).
+        lower, upper: position bounds, shape (n,).
+        velocity, acceleration, effort: |qd|, |qdd|, |tau| bounds, shape (n,) (inf: none).
+        jerk: |qddd| bounds [rad/s^3 or m/s^3], shape (n,), finite.
+        effort_rate: |d tau/dt| bounds [N m/s or N/s], shape (n,), or None.
+        intervals: N; checks: interior check points per interval.
+        max_rounds: solves with tightened limits before giving up.
+
+    Returns:
+        (trajectory, stats): the exact piecewise cubic (scheme 'jerk_collocation', node
+        times at the mesh) and the solve's statistics and dense-grid usage.
+
+    Raises:
+        InputError: malformed bounds, ends or options.
+        NoSolutionError: IPOPT fails, or a limit is still exceeded on the dense grid
+            after ``max_rounds`` solves.
+    """
+    n, N = robot.n, int(intervals)
+    if N != intervals or N < 2:
+        raise InputError(f"must be an integer >= 2, got {intervals}", key="intervals")
+    if int(checks) != checks or checks < 0:
+        raise InputError(f"must be an integer >= 0, got {checks}", key="checks")
+    ends = []
+    for name, qe in (("start", q_start), ("goal", q_goal)):
+        qe = np.asarray(qe, float).reshape(-1)
+        if qe.shape != (n,) or not np.all(np.isfinite(qe)):
+            raise InputError(f"must be {n} finite positions", key=f"{name}.positions")
+        ends.append(qe)
+    limits = Limits(np.asarray(lower, float), np.asarray(upper, float),
+                    _positive("velocity", velocity, n),
+                    _positive("acceleration", acceleration, n), _positive("effort", effort, n))
+    J = _positive("jerk", jerk, n)
+    if not np.all(np.isfinite(J)):
+        raise InputError("must be finite for every joint (the jerk is the control)",
+                         key="limits.jerk")
+    rate = None if effort_rate is None else _positive("effort_rate", effort_rate, n)
+    for name, qe in zip(("start", "goal"), ends, strict=True):
+        if not np.all(limits.contains(qe)):
+            raise InputError("outside the joint range", key=f"{name}.positions")
+
+    started = time.perf_counter()
+    guess = seven_segment_guess(ends[0], ends[1], limits.velocity, limits.acceleration, J, N)
+    finite = np.isfinite
+    acc_scale = np.where(finite(limits.acceleration), limits.acceleration,
+                         np.maximum(np.max(np.abs(guess[3]), axis=0), 1.0))
+    vel_scale = np.where(finite(limits.velocity), limits.velocity, 1.0)
+    scales = np.concatenate([[guess[0]], np.ones(n), vel_scale, acc_scale, J])
+    z = _pack(*guess, scales, n)
+    problem = _Collocation(robot, N, int(checks), rate is not None)
+    build_time = time.perf_counter() - started
+
+    true = {"velocity": limits.velocity, "effort": limits.effort, "acceleration":
+            limits.acceleration, "jerk": J}
+    if rate is not None:
+        true["effort_rate"] = rate
+    factors = initial_factors(true, n)
+    notes: list[str] = []
+    iterations = 0
+    solve_started = time.perf_counter()
+    for solves in range(1, max_rounds + 1):
+        b = {k: true[k] * factors[k] for k in true}
+        rows = {"position": (limits.lower, limits.upper)}
+        rows.update({k: (-b[k], b[k]) for k in ("velocity", "effort", "effort_rate") if k in b})
+        z, st = problem.solve(z, scales, ends[0], ends[1], b, rows)
+        iterations += int(st.get("iter_count", 0))
+        status = str(st.get("return_status"))
+        if not st.get("success", False):
+            raise NoSolutionError(f"the jerk-limited collocation did not converge: IPOPT "
+                                  f"{status} after {iterations} iterations")
+        T, q, qd, qdd, u = _unpack(z, scales, n, N)
+        t = np.linspace(0.0, T, N + 1)
+        pq = cubic_trajectory(t, q, qd, qdd, u)
+        dense = dense_jerk_samples(pq, DENSE)
+        tau = robot.rnea_batch(dense.q, dense.qd, dense.qdd)
+        usage = compute_limit_usage(Samples(dense.t, dense.q, dense.qd, dense.qdd, tau),
+                                    limits, DENSE)
+        jusage = jerk_usage(dense, robot, J, rate)
+        used = {k: (usage.usage[k] if k in usage.usage else jusage.usage[k]) for k in true}
+        if not tighten(factors, used, robot.joint_names, solves, notes):
+            break
+    else:
+        raise NoSolutionError(f"the jerk-limited collocation still exceeds a limit on the "
+                              f"dense grid after {max_rounds} solves (worst usage "
+                              f"{max(usage.worst, jusage.worst):.6g})")
+    traj = Trajectory(robot, pq, pq.derivative(1), pq.derivative(2),
+                      scheme="jerk_collocation", node_times=t)
+    stats = JerkPlanStats(
+        duration=float(T), guess_duration=float(guess[0]), status=status,
+        iterations=iterations, solves=solves, intervals=N, usage=usage, jerk_usage=jusage,
+        times=t, q=q, qd=qd, qdd=qdd, u=u, build_time=build_time,
+        solve_time=time.perf_counter() - solve_started, notes=notes)
+    return traj, stats
+
+
+__all__ = ["JerkPlanStats", "plan_jerk", "seven_segment_guess"]
