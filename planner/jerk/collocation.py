@@ -11,19 +11,30 @@ and the control is the jerk ``u_k``, constant on interval k and integrated exact
 
 So ``q(t)`` is a C2 piecewise cubic: the exported accelerations are continuous, the jerk
 bound ``|u_k| <= J`` holds at every instant and the acceleration bound, on the linear
-``qdd``, at every instant too (both are bounds of the decision variables). Positions,
-velocities, efforts ``tau = rnea(q, qd, qdd)`` and the effort rate ``d tau/dt``
+``qdd``, at every instant too (both are bounds of the decision variables). Velocity and
+position bounds also hold at every instant: on each interval the quadratic ``qd`` and
+the cubic ``q`` lie in the convex hull of their Bernstein coefficients,
+
+.. math::
+    \dot q:\ (\dot q_k,\ \dot q_k + \ddot q_k h/2,\ \dot q_{k+1}), \qquad
+    q:\ (q_k,\ q_k + \dot q_k h/3,\ q_k + 2\dot q_k h/3 + \ddot q_k h^2/6,\ q_{k+1}),
+
+which are constrained within the bounds (sufficient, and tight as ``h -> 0``). Efforts
+``tau = rnea(q, qd, qdd)`` and the effort rate ``d tau/dt``
 (:func:`planner.jerk.usage.effort_rate_expr`, with the interval's own jerk) are
 constrained at check points: both ends of each interval and ``checks`` evenly spaced
 interior points. The motion starts and ends at rest with zero acceleration.
 
-The exact piecewise cubic is checked on a dense grid; a velocity, effort or effort-rate
-limit exceeded between check points is tightened by its excess and the problem re-solved
-from the last solution.
+The exact piecewise cubic is checked on a dense grid; an effort or effort-rate limit
+exceeded between check points is tightened by its excess and the problem re-solved from
+the last solution.
 
-The initial guess moves every joint along one seven-segment profile
-(:mod:`planner.profiles.seven_segment`) of unit limits, slowed until each joint is within
-its own velocity, acceleration and jerk limits.
+The initial guess (``guess='retime'``, the default) is the jerk-limited time-optimal
+timing of the straight joint line (:func:`planner.jerk.retime.retime_jerk`, under the
+same limits): a feasible point. ``guess='seven_segment'`` moves every joint along one
+seven-segment profile (:mod:`planner.profiles.seven_segment`) of unit limits, slowed
+until each joint is within its own velocity, acceleration and jerk limits (kinematically
+feasible, the efforts unchecked).
 """
 
 from __future__ import annotations
@@ -45,7 +56,7 @@ from planner.trajectory import LimitUsage, Samples, Trajectory, compute_limit_us
 
 DENSE = 20
 MAX_ROUNDS = 4
-CHECKED = ("velocity", "effort", "effort_rate")  # constrained at check points only
+CHECKED = ("effort", "effort_rate")  # constrained at check points only
 
 
 @dataclass(eq=False)
@@ -115,8 +126,8 @@ class _Collocation:
         n = robot.n
         self.N, self.n = N, n
         q, qd, qdd, u = (ca.SX.sym(name, n) for name in ("q", "qd", "qdd", "u"))
-        rows = [q, qd, robot.functions.rnea(q, qd, qdd)]
-        self.kinds = ["position", "velocity", "effort"]
+        rows = [robot.functions.rnea(q, qd, qdd)]
+        self.kinds = ["effort"]
         if with_rate:
             rows.append(effort_rate_expr(robot.functions.rnea, q, qd, qdd, u))
             self.kinds.append("effort_rate")
@@ -146,25 +157,32 @@ class _Collocation:
             Ps[2].append(QDD[:, :-1] + U * d)
             Ps[3].append(U)
         values = point.map(self.points, "serial")(*(ca.horzcat(*P) for P in Ps))
-        self.rows = values.shape[0]
-        g = ca.vertcat(*(ca.vec(d) for d in dyn), ca.vec(values))
+        # interior Bernstein coefficients of qd (one) and q (two) on each interval
+        vel_hull = (QD[:, :-1] + QDD[:, :-1] * h / 2) / ca.repmat(sc[1], 1, N)
+        pos_hull = ca.vertcat(Q[:, :-1] + QD[:, :-1] * h / 3,
+                              Q[:, :-1] + 2 * QD[:, :-1] * h / 3 + QDD[:, :-1] * h**2 / 6)
+        g = ca.vertcat(*(ca.vec(d) for d in dyn), ca.vec(vel_hull), ca.vec(pos_hull),
+                       ca.vec(values))
         self.n_dyn = 3 * n * N
         opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-                "ipopt.max_iter": 3000, "ipopt.tol": 1e-9, "ipopt.constr_viol_tol": 1e-9,
-                "ipopt.acceptable_tol": 1e-6}
+                "ipopt.max_iter": 3000, "ipopt.tol": 1e-6, "ipopt.constr_viol_tol": 1e-9,
+                "ipopt.acceptable_tol": 1e-4, "ipopt.mu_strategy": "monotone",
+                "ipopt.mu_init": 1e-2}
         self.solver = ca.nlpsol("jerk_collocation", "ipopt",
                                 {"x": z, "p": self.p, "f": z[0], "g": g}, opts)
 
     def solve(self, z0, scales, q_start, q_goal, box: dict[str, np.ndarray],
               rows: dict[str, tuple[np.ndarray, np.ndarray]]):
-        """Solve from ``z0``; ``box``: |qdd|, |u| bounds; ``rows``: (lo, hi) of each
-        checked kind; ``scales``: (1 + 4 n,)."""
+        """Solve from ``z0``; ``box``: position (lower, upper), |qd|, |qdd|, |u| bounds,
+        everywhere; ``rows``: (lo, hi) of each kind checked at the check points;
+        ``scales``: (1 + 4 n,)."""
         n, N = self.n, self.N
         sc = [scales[1 + m * n:1 + (m + 1) * n] for m in range(4)]
         lo_x = np.zeros((3 * n, N + 1))
         hi_x = np.zeros((3 * n, N + 1))
-        lo_x[:n], hi_x[:n] = -np.inf, np.inf
-        lo_x[n:2 * n], hi_x[n:2 * n] = -np.inf, np.inf
+        lo_x[:n], hi_x[:n] = (box["lower"] / sc[0])[:, None], (box["upper"] / sc[0])[:, None]
+        lo_x[n:2 * n] = (-box["velocity"] / sc[1])[:, None]
+        hi_x[n:2 * n] = (box["velocity"] / sc[1])[:, None]
         lo_x[2 * n:], hi_x[2 * n:] = (-box["acceleration"] / sc[2])[:, None], (
             box["acceleration"] / sc[2])[:, None]
         for col, qe in ((0, q_start), (N, q_goal)):
@@ -176,10 +194,30 @@ class _Collocation:
         ubx = np.concatenate([[np.inf], hi_x.ravel(order="F"), (-lo_u).ravel(order="F")])
         lo_p = np.concatenate([rows[k][0] for k in self.kinds])
         hi_p = np.concatenate([rows[k][1] for k in self.kinds])
-        lbg = np.concatenate([np.zeros(self.n_dyn), np.tile(lo_p, self.points)])
-        ubg = np.concatenate([np.zeros(self.n_dyn), np.tile(hi_p, self.points)])
+        v = np.tile(box["velocity"] / sc[1], N)
+        lo_q = np.tile(np.concatenate([box["lower"], box["lower"]]), N)
+        hi_q = np.tile(np.concatenate([box["upper"], box["upper"]]), N)
+        lbg = np.concatenate([np.zeros(self.n_dyn), -v, lo_q, np.tile(lo_p, self.points)])
+        ubg = np.concatenate([np.zeros(self.n_dyn), v, hi_q, np.tile(hi_p, self.points)])
         sol = self.solver(x0=z0, p=scales, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
         return np.asarray(sol["x"]).ravel(), self.solver.stats()
+
+
+def retime_guess(robot: Robot, q_start, q_goal, limits: Limits, jerk, effort_rate, N: int):
+    """The jerk-limited retiming of the straight joint line, sampled on N equal intervals:
+    (T, q, qd, qdd, u)."""
+    from planner.jerk.retime import retime_jerk
+    from planner.retime.path import build_path
+
+    path, _ = build_path(np.vstack([q_start, q_goal]), limits, robot.joint_names)
+    traj, _ = retime_jerk(robot, path, limits.lower, limits.upper, limits.velocity,
+                          limits.acceleration, limits.effort, jerk, effort_rate,
+                          intervals=max(N, 20))
+    t = np.linspace(0.0, traj.duration, N + 1)
+    smp = traj.evaluate(t)
+    qdd = smp.qdd
+    qdd[[0, -1]] = 0.0
+    return traj.duration, smp.q, smp.qd, qdd, np.diff(qdd, axis=0) / (t[1] - t[0])
 
 
 def _pack(T, q, qd, qdd, u, scales, n):
@@ -205,7 +243,7 @@ def cubic_trajectory(t, q, qd, qdd, u) -> PPoly:
 
 def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleration, effort,
               jerk, effort_rate=None, *, intervals: int = 50, checks: int = 1,
-              max_rounds: int = MAX_ROUNDS) -> tuple[Trajectory, JerkPlanStats]:
+              guess: str = "retime", max_rounds: int = MAX_ROUNDS) -> tuple[Trajectory, JerkPlanStats]:
     """Minimum-time rest-to-rest motion (zero acceleration at both ends) from
     ``q_start`` to ``q_goal`` under jerk and, optionally, effort-rate limits (see the
     module docstring).
@@ -218,6 +256,7 @@ def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleratio
         jerk: |qddd| bounds [rad/s^3 or m/s^3], shape (n,), finite.
         effort_rate: |d tau/dt| bounds [N m/s or N/s], shape (n,), or None.
         intervals: N; checks: interior check points per interval.
+        guess: 'retime' or 'seven_segment' (see the module docstring).
         max_rounds: solves with tightened limits before giving up.
 
     Returns:
@@ -252,14 +291,20 @@ def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleratio
         if not np.all(limits.contains(qe)):
             raise InputError("outside the joint range", key=f"{name}.positions")
 
+    if guess not in ("retime", "seven_segment"):
+        raise InputError(f"must be 'retime' or 'seven_segment', got {guess!r}", key="guess")
     started = time.perf_counter()
-    guess = seven_segment_guess(ends[0], ends[1], limits.velocity, limits.acceleration, J, N)
+    if guess == "retime":
+        initial = retime_guess(robot, ends[0], ends[1], limits, J, rate, N)
+    else:
+        initial = seven_segment_guess(ends[0], ends[1], limits.velocity,
+                                      limits.acceleration, J, N)
     finite = np.isfinite
     acc_scale = np.where(finite(limits.acceleration), limits.acceleration,
-                         np.maximum(np.max(np.abs(guess[3]), axis=0), 1.0))
+                         np.maximum(np.max(np.abs(initial[3]), axis=0), 1.0))
     vel_scale = np.where(finite(limits.velocity), limits.velocity, 1.0)
-    scales = np.concatenate([[guess[0]], np.ones(n), vel_scale, acc_scale, J])
-    z = _pack(*guess, scales, n)
+    scales = np.concatenate([[initial[0]], np.ones(n), vel_scale, acc_scale, J])
+    z = _pack(*initial, scales, n)
     problem = _Collocation(robot, N, int(checks), rate is not None)
     build_time = time.perf_counter() - started
 
@@ -273,8 +318,8 @@ def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleratio
     solve_started = time.perf_counter()
     for solves in range(1, max_rounds + 1):
         b = {k: true[k] * factors[k] for k in true}
-        rows = {"position": (limits.lower, limits.upper)}
-        rows.update({k: (-b[k], b[k]) for k in ("velocity", "effort", "effort_rate") if k in b})
+        b["lower"], b["upper"] = limits.lower, limits.upper
+        rows = {k: (-b[k], b[k]) for k in CHECKED if k in b}
         z, st = problem.solve(z, scales, ends[0], ends[1], b, rows)
         iterations += int(st.get("iter_count", 0))
         status = str(st.get("return_status"))
@@ -299,11 +344,11 @@ def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleratio
     traj = Trajectory(robot, pq, pq.derivative(1), pq.derivative(2),
                       scheme="jerk_collocation", node_times=t)
     stats = JerkPlanStats(
-        duration=float(T), guess_duration=float(guess[0]), status=status,
+        duration=float(T), guess_duration=float(initial[0]), status=status,
         iterations=iterations, solves=solves, intervals=N, usage=usage, jerk_usage=jusage,
         times=t, q=q, qd=qd, qdd=qdd, u=u, build_time=build_time,
         solve_time=time.perf_counter() - solve_started, notes=notes)
     return traj, stats
 
 
-__all__ = ["JerkPlanStats", "plan_jerk", "seven_segment_guess"]
+__all__ = ["JerkPlanStats", "plan_jerk", "retime_guess", "seven_segment_guess"]

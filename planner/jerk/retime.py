@@ -192,8 +192,9 @@ class _Timing:
         self.n_dyn = 3 * N
         nlp = {"x": z, "p": self.scale, "f": z[0], "g": g}
         opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-                "ipopt.max_iter": 3000, "ipopt.tol": 1e-9, "ipopt.constr_viol_tol": 1e-9,
-                "ipopt.acceptable_tol": 1e-6}
+                "ipopt.max_iter": 3000, "ipopt.tol": 1e-6, "ipopt.constr_viol_tol": 1e-9,
+                "ipopt.acceptable_tol": 1e-4, "ipopt.mu_strategy": "monotone",
+                "ipopt.mu_init": 1e-2}
         self.solver = ca.nlpsol("jerk_retime", "ipopt", nlp, opts)
 
     def row_bounds(self, bounds: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
