@@ -243,7 +243,8 @@ def cubic_trajectory(t, q, qd, qdd, u) -> PPoly:
 
 def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleration, effort,
               jerk, effort_rate=None, *, intervals: int = 50, checks: int = 1,
-              guess: str = "retime", max_rounds: int = MAX_ROUNDS) -> tuple[Trajectory, JerkPlanStats]:
+              guess: str = "retime",
+              max_rounds: int = MAX_ROUNDS) -> tuple[Trajectory, JerkPlanStats]:
     """Minimum-time rest-to-rest motion (zero acceleration at both ends) from
     ``q_start`` to ``q_goal`` under jerk and, optionally, effort-rate limits (see the
     module docstring).
