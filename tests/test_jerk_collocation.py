@@ -72,9 +72,16 @@ def chula2_args(chula2):
 
 def test_chula2_rises_as_the_jerk_limit_falls(chula2_args):
     robot, _, args = chula2_args
+    factors = (4.0, 1.0, 0.25)
     durations = [plan_jerk(robot, *args, JERK * f, intervals=30)[1].duration
-                 for f in (4.0, 1.0, 0.25)]
+                 for f in factors]
     assert durations[0] < durations[1] < durations[2]
+    # no joint can beat its own seven-segment time under the same limits
+    _, L, _ = chula2_args
+    for f, d in zip(factors, durations, strict=True):
+        bound = max(seven_segment(GOAL[j], L.velocity[j], L.acceleration[j],
+                                  JERK[j] * f).duration for j in range(5))
+        assert d >= bound * (1 - 1e-7)
 
 
 def test_chula2_tends_to_the_jerk_free_optimum(chula2_args):

@@ -1,0 +1,105 @@
+"""Jerk limits: solve time and duration against the plans without them, in one process,
+and the same motion smoothed the dynamics-blind way (Ruckig) with its effort usage.
+
+Run once: ``.venv/bin/python benchmarks/bench_jerk.py``; it replaces the ``bench_jerk``
+section of RESULTS.md. Timings are wall times on a shared machine: compare the ratios.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+import ruckig
+from results import machine, write_section
+
+import planner
+from planner.jerk.collocation import plan_jerk
+from planner.jerk.retime import retime_jerk
+from planner.jerk.usage import trajectory_jerk_usage
+from planner.limits import Limits
+from planner.retime import retime_waypoints
+from planner.retime.path import build_path
+
+ROOT = Path(__file__).resolve().parent.parent
+JERK = np.array([500.0, 800.0, 200.0, 2000.0, 2000.0])
+GOAL = np.array([1.5, -1.0, -0.15, 1.0, 0.5])
+PATH = [np.zeros(5), [0.4, -0.6, -0.05, 0.2, 0.3], [1.0, -0.3, -0.12, 0.6, 0.6], GOAL]
+
+
+def timed(fn):
+    started = time.perf_counter()
+    out = fn()
+    return out, time.perf_counter() - started
+
+
+def ruckig_motion(robot, limits: Limits, q0, q1, rate: float = 1000.0):
+    """Ruckig's time-optimal synchronised rest-to-rest motion (no dynamics), sampled."""
+    n = robot.n
+    inp = ruckig.InputParameter(n)
+    inp.current_position, inp.target_position = list(q0), list(q1)
+    inp.max_velocity = list(limits.velocity)
+    inp.max_acceleration = list(limits.acceleration)
+    inp.max_jerk = list(JERK)
+    traj = ruckig.Trajectory(n)
+    ruckig.Ruckig(n).calculate(inp, traj)
+    t = np.append(np.arange(0.0, traj.duration, 1.0 / rate), traj.duration)
+    q, qd, qdd = (np.array(x) for x in zip(*(traj.at_time(tk) for tk in t), strict=True))
+    tau = robot.rnea_batch(q, qd, qdd)
+    return traj.duration, np.max(np.abs(tau), axis=0) / limits.effort
+
+
+def main() -> None:
+    header = machine(["casadi", "toppra", "ruckig"])
+    robot = planner.load_robot(ROOT / "models" / "chula2.yaml")
+    L = Limits.from_model(robot.model)
+    ends = (np.zeros(5), GOAL, L.lower, L.upper, L.velocity, L.acceleration, L.effort)
+    scenario = planner.load_scenario(ROOT / "scenarios" / "reference.yaml")
+    ref, t_ref = timed(lambda: planner.plan(scenario))
+    rows = []
+    for N in (50, 100):
+        (traj, st), t_jerk = timed(lambda N=N: plan_jerk(robot, *ends, JERK, intervals=N))
+        rows.append(("collocation", N, "jerk", st.duration, ref.duration, st.iterations,
+                     st.solves, t_jerk, t_ref))
+    usage = trajectory_jerk_usage(traj, JERK, np.ones(5))
+    rate = np.round(0.6 * usage.peak["effort_rate"], 1)
+    (_, st), t_rate = timed(lambda: plan_jerk(robot, *ends, JERK, rate, intervals=50))
+    rows.append(("collocation", 50, "jerk + effort rate 0.6 x peak", st.duration,
+                 ref.duration, st.iterations, st.solves, t_rate, t_ref))
+    path, _ = build_path(np.vstack(PATH), L, robot.joint_names)
+    top, t_top = timed(lambda: retime_waypoints(robot, np.vstack(PATH), L))
+    for N in (50, 100):
+        (_, st), t_rj = timed(lambda N=N: retime_jerk(
+            robot, path, L.lower, L.upper, L.velocity, L.acceleration, L.effort, JERK,
+            intervals=N))
+        rows.append(("retime (3-segment spline)", N, "jerk", st.duration, top.duration,
+                     st.iterations, st.solves, t_rj, t_top))
+    r_dur, r_use = ruckig_motion(robot, L, np.zeros(5), GOAL)
+
+    lines = [header, "", "Chula 2, jerk limits [500, 800, 200, 2000, 2000] (rad/s^3, m/s^3),"
+             " nominal velocity, acceleration and effort limits; rest to rest with zero "
+             "acceleration. Baselines in the same process: the reference scenario's "
+             "jerk-free plan (hermite_simpson, N = 50, compiled kernels) and TOPPRA's "
+             "retiming of the same spline. Wall times include building the NLP and, for "
+             "the jerk collocation, its guess (the jerk-limited retiming of the straight "
+             "line). The machine was shared with other jobs.", "",
+             "| method | N | limits | duration [s] | baseline duration [s] | duration ratio "
+             "| iterations | solves | time [s] | baseline time [s] | time ratio |",
+             "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for m, N, what, d, bd, it, so, t, bt in rows:
+        lines.append(f"| {m} | {N} | {what} | {d:.6f} | {bd:.6f} | {d / bd:.4f} | {it} | {so} "
+                     f"| {t:.2f} | {bt:.2f} | {t / bt:.1f} |")
+    lines += ["", f"Effort-rate limits of the third row: {rate.tolist()} N m/s (N/s for d3).",
+              "", "The same rest-to-rest motion made smooth without dynamics (Ruckig, "
+              "synchronised, same velocity, acceleration and jerk limits): "
+              f"{r_dur:.6f} s, effort usage under the true dynamics "
+              f"{', '.join(f'{robot.joint_names[j]} {100 * u:.0f} %' for j, u in enumerate(r_use))}"
+              " (above 100 %: the arm cannot follow it)."]
+    write_section("bench_jerk", "## Jerk limits (`benchmarks/bench_jerk.py`)\n\n"
+                  + "\n".join(lines))
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
