@@ -23,7 +23,8 @@ and the efforts are ``tau = rnea(q, qd, qdd)`` with their rate ``d tau/dt``
 points) the velocity, acceleration, jerk, effort and, when given, effort-rate bounds are
 constraints, and ``sd >= 0``. The start and the end are at rest with zero acceleration.
 IPOPT minimises ``T`` from TOPPRA's profile under the same velocity, acceleration and
-effort limits (jerk ignored), so the result is never faster than TOPPRA's.
+effort limits (jerk ignored); the result is slower than TOPPRA's by the cost of the
+jerk limit (and never faster, up to TOPPRA's own mesh error).
 
 The solution is composed exactly (:mod:`planner.jerk.compose`) and checked on a dense
 grid; a limit exceeded between check points is tightened by its excess and the problem
