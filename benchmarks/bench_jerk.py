@@ -58,14 +58,15 @@ def main() -> None:
     scenario = planner.load_scenario(ROOT / "scenarios" / "reference.yaml")
     ref, t_ref = timed(lambda: planner.plan(scenario))
     rows = []
-    for N in (50, 100):
-        (traj, st), t_jerk = timed(lambda N=N: plan_jerk(robot, *ends, JERK, intervals=N))
-        rows.append(("collocation", N, "jerk", st.duration, ref.duration, st.iterations,
-                     st.solves, t_jerk, t_ref))
+    for N, guess in ((50, "retime"), (50, "seven_segment"), (100, "seven_segment")):
+        (traj, st), t_jerk = timed(lambda N=N, g=guess: plan_jerk(robot, *ends, JERK,
+                                                                 intervals=N, guess=g))
+        rows.append((f"collocation, guess {guess}", N, "jerk", st.duration, ref.duration,
+                     st.iterations, st.solves, t_jerk, t_ref))
     usage = trajectory_jerk_usage(traj, JERK, np.ones(5))
     rate = np.round(0.6 * usage.peak["effort_rate"], 1)
     (_, st), t_rate = timed(lambda: plan_jerk(robot, *ends, JERK, rate, intervals=50))
-    rows.append(("collocation", 50, "jerk + effort rate 0.6 x peak", st.duration,
+    rows.append(("collocation, guess seven_segment", 50, "jerk + effort rate", st.duration,
                  ref.duration, st.iterations, st.solves, t_rate, t_ref))
     path, _ = build_path(np.vstack(PATH), L, robot.joint_names)
     top, t_top = timed(lambda: retime_waypoints(robot, np.vstack(PATH), L))
@@ -82,15 +83,17 @@ def main() -> None:
              "acceleration. Baselines in the same process: the reference scenario's "
              "jerk-free plan (hermite_simpson, N = 50, compiled kernels) and TOPPRA's "
              "retiming of the same spline. Wall times include building the NLP and, for "
-             "the jerk collocation, its guess (the jerk-limited retiming of the straight "
-             "line). The machine was shared with other jobs.", "",
+             "the jerk collocation, its guess (seven_segment: the slowed unit profile; "
+             "retime: the jerk-limited retiming of the straight line). The machine was "
+             "shared with other jobs.", "",
              "| method | N | limits | duration [s] | baseline duration [s] | duration ratio "
              "| iterations | solves | time [s] | baseline time [s] | time ratio |",
              "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for m, N, what, d, bd, it, so, t, bt in rows:
         lines.append(f"| {m} | {N} | {what} | {d:.6f} | {bd:.6f} | {d / bd:.4f} | {it} | {so} "
                      f"| {t:.2f} | {bt:.2f} | {t / bt:.1f} |")
-    lines += ["", f"Effort-rate limits of the third row: {rate.tolist()} N m/s (N/s for d3).",
+    lines += ["", "Effort-rate limits of the 'jerk + effort rate' row: 0.6 of the peaks of the "
+              f"N = 100 plan without them, {rate.tolist()} N m/s (N/s for d3).",
               "", "The same rest-to-rest motion made smooth without dynamics (Ruckig, "
               "synchronised, same velocity, acceleration and jerk limits): "
               f"{r_dur:.6f} s, effort usage under the true dynamics "

@@ -26,7 +26,7 @@ def one_joint():
     return planner.load_robot(HERE / "data" / "one_joint.yaml")
 
 
-def single(robot, D, V, A, J, N, guess="retime"):
+def single(robot, D, V, A, J, N, guess="seven_segment"):
     L = Limits.from_model(robot.model)
     return plan_jerk(robot, [0.0], [D], L.lower, L.upper, [V], [A], L.effort, [J],
                      intervals=N, guess=guess)
@@ -48,7 +48,7 @@ def test_matches_the_seven_segment_profile(one_joint, D, V, A, J):
 
 def test_converges_as_the_mesh_is_refined(one_joint):
     reference = seven_segment(1.5, 1.0, 2.0, 5.0).duration
-    errors = [single(one_joint, 1.5, 1.0, 2.0, 5.0, N, guess="seven_segment")[1].duration
+    errors = [single(one_joint, 1.5, 1.0, 2.0, 5.0, N, guess="retime")[1].duration
               / reference - 1 for N in (25, 50, 100)]
     assert errors[0] > errors[1] > errors[2] > -1e-7
     assert errors[2] < 0.25 * errors[0]  # about first order in h or better

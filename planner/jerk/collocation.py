@@ -29,12 +29,14 @@ The exact piecewise cubic is checked on a dense grid; an effort or effort-rate l
 exceeded between check points is tightened by its excess and the problem re-solved from
 the last solution.
 
-The initial guess (``guess='retime'``, the default) is the jerk-limited time-optimal
-timing of the straight joint line (:func:`planner.jerk.retime.retime_jerk`, under the
-same limits): a feasible point. ``guess='seven_segment'`` moves every joint along one
+The initial guess (``guess='seven_segment'``, the default) moves every joint along one
 seven-segment profile (:mod:`planner.profiles.seven_segment`) of unit limits, slowed
-until each joint is within its own velocity, acceleration and jerk limits (kinematically
-feasible, the efforts unchecked).
+until each joint is within its own velocity, acceleration and jerk limits: kinematically
+feasible, the efforts unchecked, and cheap. ``guess='retime'`` is the jerk-limited
+time-optimal timing of the straight joint line (:func:`planner.jerk.retime.retime_jerk`,
+under the same limits): a feasible point, for motions that the efforts limit most; it
+costs a solve of its own (on the reference motion of Chula 2 both reach the same minimum
+time to 1e-5).
 """
 
 from __future__ import annotations
@@ -243,7 +245,7 @@ def cubic_trajectory(t, q, qd, qdd, u) -> PPoly:
 
 def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleration, effort,
               jerk, effort_rate=None, *, intervals: int = 50, checks: int = 1,
-              guess: str = "retime",
+              guess: str = "seven_segment",
               max_rounds: int = MAX_ROUNDS) -> tuple[Trajectory, JerkPlanStats]:
     """Minimum-time rest-to-rest motion (zero acceleration at both ends) from
     ``q_start`` to ``q_goal`` under jerk and, optionally, effort-rate limits (see the
@@ -257,7 +259,7 @@ def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleratio
         jerk: |qddd| bounds [rad/s^3 or m/s^3], shape (n,), finite.
         effort_rate: |d tau/dt| bounds [N m/s or N/s], shape (n,), or None.
         intervals: N; checks: interior check points per interval.
-        guess: 'retime' or 'seven_segment' (see the module docstring).
+        guess: 'seven_segment' or 'retime' (see the module docstring).
         max_rounds: solves with tightened limits before giving up.
 
     Returns:
