@@ -91,3 +91,34 @@ def test_usage_fractions_and_times(chula2):
     M = chula2.mass_matrix(zeros[0])
     expected = np.max(np.abs(qddd @ M.T), axis=0)
     np.testing.assert_allclose(rate.peak["effort_rate"], expected, rtol=1e-12, atol=1e-12)
+
+
+def test_effort_rate_with_friction_and_armature(chula2):
+    """Viscous friction adds ``viscous qdd``, armature ``armature qddd``, Coulomb friction
+    nothing (away from qd = 0): against Pinocchio's rnea (armature included) by central
+    differences, plus the closed-form viscous term."""
+    from dataclasses import replace
+
+    from planner.robot import Robot
+
+    joints = [replace(j, viscous=0.3 + 0.1 * i, coulomb=0.2 + 0.05 * i,
+                      armature=0.02 * (i + 1)) for i, j in enumerate(chula2.model.joints)]
+    model = replace(chula2.model, joints=tuple(joints))
+    robot = Robot(model)
+    pm, _ = to_pinocchio(model)
+    data = pm.createData()
+    motion = random_motion(robot.n, seed=11)
+    t = np.linspace(0.2, 0.8, 7)
+    q, qd, qdd, qddd = (motion(t, k) for k in range(4))
+    assert np.all(np.abs(qd) > 1e-3)  # away from the Coulomb steps
+    ours = effort_rate_batch(robot, q, qd, qdd, qddd)
+    h = 1e-5
+
+    def tau(tt):
+        Q, QD, QDD = (motion(np.array([tt]), k)[0] for k in range(3))
+        return pin.rnea(pm, data, Q, QD, QDD)
+
+    fd = np.array([(tau(tk + h) - tau(tk - h)) / (2 * h) for tk in t])
+    fd += np.array([j.viscous for j in joints]) * qdd
+    scale = np.max(np.abs(fd), axis=0) + 1.0
+    assert np.max(np.abs(ours - fd) / scale) <= 1e-6
