@@ -122,3 +122,13 @@ def test_effort_rate_with_friction_and_armature(chula2):
     fd += np.array([j.viscous for j in joints]) * qdd
     scale = np.max(np.abs(fd), axis=0) + 1.0
     assert np.max(np.abs(ours - fd) / scale) <= 1e-6
+
+
+def test_public_names_resolve_and_are_sorted():
+    import planner.jerk
+    import planner.profiles
+
+    for module in (planner.jerk, planner.profiles):
+        assert list(module.__all__) == sorted(module.__all__)
+        for name in module.__all__:
+            assert getattr(module, name) is not None

@@ -8,3 +8,29 @@ fixed path, and a jerk-limited joint-space collocation.
 - :mod:`planner.jerk.collocation`: :func:`plan_jerk`, minimum-time rest-to-rest motion
   with the jerk as a piecewise-constant control.
 """
+
+from planner.jerk.collocation import JerkPlanStats, plan_jerk
+from planner.jerk.retime import JerkRetimeStats, retime_jerk
+from planner.jerk.usage import (
+    JerkSamples,
+    JerkUsage,
+    dense_jerk_samples,
+    effort_rate_batch,
+    effort_rate_function,
+    jerk_usage,
+    trajectory_jerk_usage,
+)
+
+__all__ = [
+    "JerkPlanStats",
+    "JerkRetimeStats",
+    "JerkSamples",
+    "JerkUsage",
+    "dense_jerk_samples",
+    "effort_rate_batch",
+    "effort_rate_function",
+    "jerk_usage",
+    "plan_jerk",
+    "retime_jerk",
+    "trajectory_jerk_usage",
+]
