@@ -170,6 +170,8 @@ class _Collocation:
                 "ipopt.max_iter": 3000, "ipopt.tol": 1e-6, "ipopt.constr_viol_tol": 1e-9,
                 "ipopt.acceptable_tol": 1e-4, "ipopt.mu_strategy": "monotone",
                 "ipopt.mu_init": 1e-2}
+        if with_rate:  # exact second derivatives of d tau/dt cost more than they save
+            opts["ipopt.hessian_approximation"] = "limited-memory"
         self.solver = ca.nlpsol("jerk_collocation", "ipopt",
                                 {"x": z, "p": self.p, "f": z[0], "g": g}, opts)
 
