@@ -108,7 +108,10 @@ def toppra_seed(robot: Robot, path: JointPath, limits: Limits, gridpoints: int |
     """TOPPRA's profile at rest at both ends: (t, s, sd, sdd) at its gridpoints, sdd of
     the interval that starts there (shape (N+1,) each; the last sdd repeats)."""
     s = make_gridpoints(path, gridpoints)
-    rows = build_rows(compute_coefficients(robot, path, s), limits.scaled(1 - MARGIN), None)
+    margin = 1 - MARGIN
+    seed_limits = Limits(limits.lower, limits.upper, limits.velocity * margin,
+                         limits.acceleration * margin, limits.effort * margin)
+    rows = build_rows(compute_coefficients(robot, path, s), seed_limits, None)
     profile = run_toppra(path, s, rows, 0.0, 0.0)
     if not profile.ok:
         raise NoSolutionError(f"no timing of the path respects the velocity, acceleration "
