@@ -46,6 +46,16 @@ def plan(problem: Problem | str | os.PathLike, *,
     if unreachable:
         return PlanResult(success=False, status="unreachable", message=unreachable,
                           problem=problem, method=problem.method)
+    from planner.feasibility import sure_failure  # limits that no motion can meet
+
+    if problem.method == "collocation":  # its input errors come before any failure
+        from planner.collocation.validate import validate
+
+        validate(problem)
+    impossible = sure_failure(problem)
+    if impossible:
+        return PlanResult(success=False, status="infeasible_limits", message=impossible,
+                          problem=problem, method=problem.method)
     module = "planner.collocation" if problem.method == "collocation" else "planner.retime"
     solver = importlib.import_module(module)
     try:

@@ -6,12 +6,15 @@ infeasibility), ``inf_du`` (dual infeasibility), ``elapsed`` [s]; any may be mis
 and, on a terminal, redraws one line in place. Iterations of successive re-solves are
 counted on from the previous total, and the time shown runs from the first call. When
 the stream is not a terminal, or when quiet, it draws nothing; :meth:`Progress.summary`
-gives a one-line summary of the last iteration.
+gives a one-line summary of the last iteration. :meth:`Progress.note` shows what happens
+before the first iteration (compiling kernels) with its running time, redrawn by a
+small thread until the next iteration or ``note('')``.
 """
 
 from __future__ import annotations
 
 import sys
+import threading
 import time
 from typing import Any, TextIO
 
@@ -40,8 +43,30 @@ class Progress:
         self._started = time.monotonic()
         self._offset = 0
         self._last_raw: int | None = None
+        self._lock = threading.Lock()
+        self._ticker: threading.Event | None = None
+
+    def note(self, text: str) -> None:
+        """Show ``text`` with its running time until the next iteration; '' ends it."""
+        if self._ticker is not None:
+            self._ticker.set()
+            self._ticker = None
+        if not self.live or not text:
+            return
+        stop = self._ticker = threading.Event()
+        began = time.monotonic()
+
+        def tick() -> None:
+            while True:
+                self._draw(f"{text}: {time.monotonic() - began:.0f} s", unless=stop)
+                if stop.wait(0.5):
+                    return
+
+        threading.Thread(target=tick, daemon=True).start()
 
     def __call__(self, info: dict[str, Any]) -> None:
+        if self._ticker is not None:
+            self.note("")
         self.calls += 1
         info = dict(info)
         it = info.get("iteration")
@@ -60,18 +85,23 @@ class Progress:
         self._drawn_at = now
         self._draw(format_line(self.last, now - self._started))
 
-    def _draw(self, text: str) -> None:
-        pad = max(0, self._width - len(text))
-        self.stream.write("\r" + text + " " * pad)
-        self.stream.flush()
-        self._width = len(text)
+    def _draw(self, text: str, unless: threading.Event | None = None) -> None:
+        with self._lock:
+            if unless is not None and unless.is_set():
+                return
+            pad = max(0, self._width - len(text))
+            self.stream.write("\r" + text + " " * pad)
+            self.stream.flush()
+            self._width = len(text)
 
     def finish(self) -> None:
         """Erase the live line (call before printing anything else)."""
-        if self.live and self._width:
-            self.stream.write("\r" + " " * self._width + "\r")
-            self.stream.flush()
-            self._width = 0
+        self.note("")
+        with self._lock:
+            if self.live and self._width:
+                self.stream.write("\r" + " " * self._width + "\r")
+                self.stream.flush()
+                self._width = 0
 
     def summary(self) -> str:
         """'N iterations, objective X, ... in T s' from the last report, or ''."""

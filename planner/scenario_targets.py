@@ -16,11 +16,16 @@ from planner.errors import InputError
 from planner.limits import Limits
 from planner.problem import JointTarget, Target, ToolTarget
 from planner.robot import Robot
-from planner.yamlio import Reader, _kind, _position, number_problem, to_number
+from planner.yamlio import Reader, _kind, _position, exact, number_problem, to_number
 
 JOINT_KEYS = ("positions", "velocities")
 TOOL_KEYS = ("tool_position", "tool_axis")
 MAX_TOOL_DISTANCE = 1e3  # [m]: anything farther is a typo, not a target
+# [rad or m]: a position this close outside its range is taken as on it (rounding in
+# the numbers a user copied), and clipped onto it
+RANGE_TOLERANCE = 1e-9
+# retime waypoints: 2000 take about 17 s and 1.2 GB to retime on Chula 2
+MAX_WAYPOINTS = 1000
 
 
 def read_target(r: Reader, robot: Robot, limits: Limits, *, joint_only: bool = False,
@@ -57,7 +62,12 @@ def read_target(r: Reader, robot: Robot, limits: Limits, *, joint_only: bool = F
     if r.has("velocities"):
         qd = joint_vector(r, "velocities", r.raw("velocities"), robot)
         _check_velocities(r, qd, robot, limits)
-    del via  # the meaning of None differs, the reading does not
+        from planner.feasibility import leaves_range
+
+        label = "start" if joint_only else "via point" if via else "goal"
+        outward = leaves_range(q, qd, robot, limits, label)
+        if outward:
+            _raise_at(r, "velocities", r.data["velocities"], outward[0], outward[1])
     return JointTarget(positions=q, velocities=qd)
 
 
@@ -79,15 +89,24 @@ def _read_tool(r: Reader) -> ToolTarget:
 
 def check_in_range(r: Reader, key: str, q: np.ndarray, robot: Robot, limits: Limits,
                    value: Any = None, keypath: str | None = None) -> None:
-    """Raise an InputError naming the joint when ``q`` (shape (n,)) leaves the joint ranges."""
+    """Raise an InputError naming the joint when ``q`` (shape (n,)) leaves the joint ranges
+    by more than RANGE_TOLERANCE; entries outside by less are clipped onto the range (in
+    place)."""
     seq = r.data[key] if value is None else value
     for j, name in enumerate(robot.joint_names):
         lo, hi = limits.lower[j], limits.upper[j]
-        if not lo <= q[j] <= hi:
-            unit = "rad" if robot.model.joints[j].is_revolute else "m"
-            reason = (f"joint {name} = {q[j]:g} {unit} is outside its range "
-                      f"[{lo:g}, {hi:g}] {unit}")
-            _raise_at(r, key, seq, j, reason, keypath)
+        if lo - RANGE_TOLERANCE <= q[j] <= hi + RANGE_TOLERANCE:
+            q[j] = min(max(q[j], lo), hi)
+            continue
+        unit = "rad" if robot.model.joints[j].is_revolute else "m"
+        reason = (f"joint {name} = {exact(q[j])} {unit} is outside its range "
+                  f"[{exact(lo)}, {exact(hi)}] {unit} (by {_excess(q[j], lo, hi):.3g} {unit}; "
+                  f"{RANGE_TOLERANCE:g} is accepted and clipped)")
+        _raise_at(r, key, seq, j, reason, keypath)
+
+
+def _excess(x: float, lo: float, hi: float) -> float:
+    return float(lo - x if x < lo else x - hi)
 
 
 def _check_velocities(r: Reader, qd: np.ndarray, robot: Robot, limits: Limits) -> None:
@@ -139,6 +158,9 @@ def joint_vector(r: Reader, key: str, value: Any, robot: Robot,
 def read_path(root: Reader, robot: Robot, limits: Limits) -> tuple[np.ndarray, ...]:
     """The retime waypoints under ``path``: a list of position lists, each shape (n,)."""
     seq = root.data["path"]
+    if isinstance(seq, list) and len(seq) > MAX_WAYPOINTS:
+        _raise_at(root, "path", seq, None, f"has {len(seq)} waypoints; at most {MAX_WAYPOINTS} "
+                  "are accepted (retiming time and memory grow with their number)")
     points = []
     for i, item in enumerate(root.items("path")):
         keypath = f"{root.keypath('path')}[{i}]"

@@ -14,11 +14,16 @@ from pathlib import Path
 from typing import Any
 
 from ruamel.yaml import YAML
+from ruamel.yaml.composer import Composer
+from ruamel.yaml.nodes import SequenceNode
 from ruamel.yaml.comments import CommentedMap, CommentedSeq
 from ruamel.yaml.error import MarkedYAMLError, YAMLError
 
 from planner.errors import InputError
 
+# Entries in one list, checked while the file is parsed (before anything is converted):
+# no scenario or model needs more, and a huge list would take minutes to read
+MAX_LIST_LENGTH = 10_000
 _OPENED_RE = re.compile(r"^while (?:parsing|constructing|scanning) an? (.+)$")
 _MAX_MAGNITUDE = 1e12  # larger numbers are typing mistakes, and would spoil the numerics
 _PI_RE = re.compile(
@@ -46,8 +51,12 @@ def load_yaml(path: str | Path) -> Any:
         raise InputError(f"cannot be read ({exc})", file=str(path)) from None
     yaml = YAML(typ="rt")
     yaml.allow_duplicate_keys = False
+    yaml.Composer = _CappedComposer
     try:
         data = yaml.load(text)
+    except _ListTooLong as exc:
+        raise InputError(f"a list has more than {MAX_LIST_LENGTH} entries, the most accepted",
+                         file=str(path), line=exc.line, column=exc.column) from None
     except MarkedYAMLError as exc:
         raise _yaml_error(exc, str(path)) from None
     except RecursionError:
@@ -57,6 +66,23 @@ def load_yaml(path: str | Path) -> Any:
     if data is None:
         raise InputError("the file is empty", file=str(path))
     return data
+
+
+class _ListTooLong(Exception):
+    def __init__(self, mark: Any) -> None:
+        super().__init__()
+        self.line = mark.line + 1 if mark is not None else None
+        self.column = mark.column + 1 if mark is not None else None
+
+
+class _CappedComposer(Composer):
+    """ruamel's composer that stops at the first list longer than MAX_LIST_LENGTH."""
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        if isinstance(parent, SequenceNode) and isinstance(index, int) \
+                and index >= MAX_LIST_LENGTH:
+            raise _ListTooLong(parent.start_mark)
+        return super().compose_node(parent, index)
 
 
 def _yaml_error(exc: MarkedYAMLError, file: str) -> InputError:
@@ -314,15 +340,23 @@ def number_problem(value: Any, *, angle: bool = False) -> str:
     return f"{what}, got {_kind(value)}"
 
 
+def exact(x: float) -> str:
+    """``x`` in the shortest form (``:g``) when that reads back as the same number, else
+    with every digit needed (``repr``): 1.0000001 is not printed as 1."""
+    x = float(x)
+    short = f"{x:g}"
+    return short if float(short) == x else repr(x)
+
+
 def _check_range(reader, key, x, positive, nonnegative, low, high, at=None) -> None:
     if positive and not x > 0:
-        reader.error(f"must be greater than zero, got {x:g}", key, at=at)
+        reader.error(f"must be greater than zero, got {exact(x)}", key, at=at)
     if nonnegative and x < 0:
-        reader.error(f"must not be negative, got {x:g}", key, at=at)
+        reader.error(f"must not be negative, got {exact(x)}", key, at=at)
     if low is not None and x < low:
-        reader.error(f"must be at least {low:g}, got {x:g}", key, at=at)
+        reader.error(f"must be at least {exact(low)}, got {exact(x)}", key, at=at)
     if high is not None and x > high:
-        reader.error(f"must be at most {high:g}, got {x:g}", key, at=at)
+        reader.error(f"must be at most {exact(high)}, got {exact(x)}", key, at=at)
 
 
 def read_vector(

@@ -72,11 +72,26 @@ def test_check_tells_models_from_scenarios(capsys):
     assert lines[1].startswith(f"ok: {RETIME}: scenario 'retime' for robot chula2")
 
 
-def test_check_warns_when_gravity_beats_the_effort_limit(capsys):
+def test_check_refuses_a_load_the_quill_cannot_carry(capsys):
+    """The vertical quill's mean force from rest to rest is the weight it carries: no
+    solve is needed to tell that 12 N cannot move 18.64 N."""
     weak = ROOT / "tests" / "bad_inputs" / "scenario_weak_limits.yaml"
-    assert main(["check", str(weak)]) == 0  # well formed; only solving can tell
+    assert main(["check", str(weak)]) == 3
     err = capsys.readouterr().err
-    assert "warning" in err and "needs 18.64 of d3 but its effort limit is 12" in err
+    assert "needs a mean force of 18.64 N on d3" in err and "effort limit is 12 N" in err
+
+
+def test_check_warns_when_gravity_beats_a_revolute_limit(tmp_path, capsys):
+    """For a revolute joint gravity at the start is a hint, not a sure failure: the arm
+    may move where gravity needs less."""
+    scenario = tmp_path / "weak.yaml"
+    scenario.write_text(f"robot: {ROOT / 'models' / 'puma560.yaml'}\n"
+                        "limits: {effort_scale: 0.05}\n"
+                        "start: {positions: [0, 0, 0, 0, 0, 0]}\n"
+                        "goal: {positions: [0.5, 0, 0, 0, 0, 0]}\n")
+    assert main(["check", str(scenario)]) == 0
+    err = capsys.readouterr().err
+    assert "warning" in err and " N m on q2 but its effort limit is " in err
 
 
 def test_check_rejects_other_yaml(tmp_path, capsys):

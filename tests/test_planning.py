@@ -43,7 +43,7 @@ def test_gravity_hint_names_the_quill(chula2):
     weak = Limits.from_model(chula2.model, effort_scale=0.3)
     problem = Problem(chula2, JointTarget(np.zeros(5)), JointTarget(np.zeros(5)), limits=weak)
     g = 9.81 * (1.0 + 0.5 + 0.4)  # links 3 to 5 hang on the vertical quill
-    assert f"needs {g:.4g} of d3 but its effort limit is 12" in gravity_hint(problem)
+    assert f"needs {g:.4g} N on d3 but its effort limit is 12 N" in gravity_hint(problem)
     assert gravity_hint(Problem(chula2, JointTarget(np.zeros(5)), JointTarget(np.zeros(5)))) == ""
 
 
@@ -113,9 +113,9 @@ def test_a_duration_too_short_is_named_as_the_cause(chula2, objective):
         Objective.minimum_torque()
     problem = Problem(chula2, JointTarget(np.zeros(5)),
                       JointTarget(np.array([1.5, -1.0, -0.15, 1.0, 0.5])), objective=kind,
-                      duration=0.3, collocation=CollocationOptions(intervals=24))
-    result = plan(problem)
+                      duration=0.55, collocation=CollocationOptions(intervals=24))
+    result = plan(problem)  # (below 0.5 s the velocity limits alone tell, before solving)
     assert not result.success
-    assert "the duration 0.3 s is too short" in result.message
+    assert "the duration 0.55 s is too short" in result.message
     fastest = float(result.message.rsplit("takes ", 1)[1].split(" s")[0])
     assert 0.6 < fastest < 0.65  # the reference optimum is 0.620 s

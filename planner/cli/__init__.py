@@ -3,15 +3,18 @@
 Each subcommand lives in its own module of this package with two functions,
 ``add_arguments(parser)`` and ``run(args) -> int``. Errors are turned into exit statuses
 here: 0 success, 2 wrong input (:class:`~planner.errors.InputError`), 3 no solution
-(:class:`~planner.errors.NoSolutionError`), 1 an internal error (a bug); a one-line
-message, no traceback unless ``--debug``.
+(:class:`~planner.errors.NoSolutionError`), 1 an internal error (a bug), 130 on SIGINT
+and 143 on SIGTERM (at any phase; nothing half-written is left); a one-line message, no
+traceback unless ``--debug``.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
+import threading
 import traceback
 
 from planner.errors import InputError, NoSolutionError, PlannerError
@@ -48,17 +51,44 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    received: list[int] = []
+    previous = _catch_signals(received)
     try:
         return int(args._run(args) or 0)
     except KeyboardInterrupt:
-        print("planner: interrupted", file=sys.stderr)
-        return 130
+        signum = received[-1] if received else signal.SIGINT
+        print(f"planner: interrupted by {signal.Signals(signum).name}", file=sys.stderr)
+        return 128 + int(signum)
     except Exception as exc:
         if args.debug:
             traceback.print_exc()
         status, line = describe(exc)
         print(f"planner: {line}", file=sys.stderr)
         return status
+    finally:
+        _restore_signals(previous)
+
+
+def _catch_signals(received: list[int]) -> dict:
+    """Turn SIGINT and SIGTERM into KeyboardInterrupt (which unwinds every phase and
+    removes a staging folder), noting which arrived; returns the handlers replaced."""
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+
+    def handler(signum, frame):
+        received.append(signum)
+        if len(received) == 1:  # a second signal must not break off the cleaning up
+            raise KeyboardInterrupt(signal.Signals(signum).name)
+
+    previous = {}
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        previous[sig] = signal.signal(sig, handler)
+    return previous
+
+
+def _restore_signals(previous: dict) -> None:
+    for sig, old in previous.items():
+        signal.signal(sig, old)
 
 
 def describe(exc: Exception) -> tuple[int, str]:

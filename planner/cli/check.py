@@ -2,7 +2,9 @@
 
 A file with a ``joints`` list is read as a robot model, one with a ``robot`` key as a
 scenario. A scenario is also checked for what can be told without solving: a tool
-target out of the arm's reach (exit status 3). The first wrong file stops the check.
+target out of the arm's reach, or a motion the limits cannot allow (exit status 3).
+Every file is checked, each with its own line; the exit status is 2 when any file is
+wrong, else 3 when any has no solution, else 0.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ import sys
 from pathlib import Path
 
 from planner.errors import InputError, NoSolutionError
+from planner.feasibility import sure_failure
 from planner.model import load_model
 from planner.planning import gravity_hint, reach_failure
 from planner.problem import ToolTarget
@@ -25,13 +28,29 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from planner.cli import describe
+
+    if len(args.files) == 1:  # one file: its error goes through the usual path
+        _report(args, args.files[0], *check_file(Path(args.files[0])))
+        return 0
+    worst = 0
     for name in args.files:
-        line, warning = check_file(Path(name))
-        if not args.quiet:
-            print(line)
-            if warning:
-                print(f"planner: warning: {name}: {warning}", file=sys.stderr)
-    return 0
+        try:
+            line, warning = check_file(Path(name))
+        except (InputError, NoSolutionError, OSError) as exc:
+            status, text = describe(exc)
+            print(f"planner: {text}", file=sys.stderr)
+            worst = 2 if 2 in (status, worst) else max(worst, status)
+            continue
+        _report(args, name, line, warning)
+    return worst
+
+
+def _report(args: argparse.Namespace, name: str, line: str, warning: str) -> None:
+    if not args.quiet:
+        print(line)
+        if warning:
+            print(f"planner: warning: {name}: {warning}", file=sys.stderr)
 
 
 def check_file(path: Path) -> tuple[str, str]:
@@ -39,7 +58,8 @@ def check_file(path: Path) -> tuple[str, str]:
 
     Raises:
         InputError: the file is wrong.
-        NoSolutionError: a scenario's tool target is out of reach.
+        NoSolutionError: a scenario's tool target is out of reach, or its limits cannot
+            allow the motion.
     """
     data = load_yaml(path)
     if isinstance(data, dict) and "joints" in data and "robot" not in data:
@@ -50,9 +70,9 @@ def check_file(path: Path) -> tuple[str, str]:
         raise InputError("is neither a robot model (it would list 'joints') nor a scenario "
                          "(it would name its 'robot')", file=str(path))
     problem = read_scenario(data, path)
-    unreachable = reach_failure(problem)
+    unreachable = reach_failure(problem) or sure_failure(problem)
     if unreachable:
-        raise NoSolutionError(unreachable)
+        raise NoSolutionError(f"{path}: {unreachable}")
     goal = "tool target" if isinstance(problem.goal, ToolTarget) else "joint positions"
     how = (f"{problem.collocation.scheme}, {problem.collocation.intervals} intervals"
            if problem.method == "collocation" else "TOPPRA")

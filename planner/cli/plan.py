@@ -37,14 +37,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="output samples per second (replaces the scenario's)")
 
 
+# the options that only one method uses
+_METHOD_OPTIONS = (("intervals", "--intervals", "collocation"),
+                   ("scheme", "--scheme", "collocation"),
+                   ("gridpoints", "--gridpoints", "retime"))
+
+
 def run(args: argparse.Namespace) -> int:
     problem = load_scenario(args.scenario)
+    for attr, flag, method in _METHOD_OPTIONS:
+        if getattr(args, attr) is not None and problem.method != method:
+            raise InputError(f"applies to method {method} only; {args.scenario} uses method "
+                             f"{problem.method}", key=flag)
     problem = with_options(problem, intervals=args.intervals, scheme=args.scheme,
                            gridpoints=args.gridpoints, rate=args.rate)
     out_dir = Path(args.out) if args.out else Path("out") / problem.name
     check_output_folder(out_dir)
 
     progress = Progress(quiet=args.quiet)
+    from planner.collocation import compiled
+
+    compiled.COMPILE_LISTENERS.append(progress.note)
     try:
         result = plan(problem, progress=progress)
     except InputError as exc:
@@ -52,6 +65,7 @@ def run(args: argparse.Namespace) -> int:
             exc.file = problem.source or args.scenario
         raise
     finally:
+        compiled.COMPILE_LISTENERS.remove(progress.note)
         progress.finish()
     if not result.success:
         if getattr(args, "debug", False) and result.log:

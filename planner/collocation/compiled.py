@@ -38,6 +38,16 @@ _SOURCES = (dynamics, model_module, blocks, kernels, schemes, trapezoidal, hermi
             scaling)
 
 
+# Called with a sentence when a compilation starts and with '' when it ends (a progress
+# display registers itself here; the first plan on a new model compiles for seconds).
+COMPILE_LISTENERS: list = []
+
+
+def _tell(text: str) -> None:
+    for listener in list(COMPILE_LISTENERS):
+        listener(text)
+
+
 def cache_dir() -> Path:
     """The folder of the compiled libraries."""
     env = os.environ.get("PLANNER_CACHE_DIR")
@@ -67,10 +77,13 @@ def library(model: RobotModel, scheme: str) -> tuple[Path | None, str]:
     target = cache_dir() / f"plc_{_digest(model, scheme)}.so"
     if target.exists():
         return target, f"kernels loaded from {target.name}"
+    _tell(f"compiling the kernels of {model.name} ({scheme}), once per model")
     try:
         _compile(model, scheme, target)
     except (OSError, subprocess.SubprocessError) as exc:
         return None, f"kernels evaluated by CasADi's virtual machine (compiling failed: {exc})"
+    finally:
+        _tell("")
     return target, f"kernels compiled into {target}"
 
 

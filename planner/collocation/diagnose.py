@@ -39,8 +39,10 @@ def gravity_overloads(problem: Problem) -> list[str]:
             continue
         g = np.abs(robot.gravity(np.asarray(target.positions, float)))
         for j in np.flatnonzero(g > lim.effort):
-            out.append(f"gravity at the {label} needs {g[j]:.4g} of {robot.joint_names[j]} but "
-                       f"its effort limit is {lim.effort[j]:.4g}")
+            unit = "N m" if robot.model.joints[j].is_revolute else "N"
+            out.append(f"gravity at the {label} needs {g[j]:.4g} {unit} on "
+                       f"{robot.joint_names[j]} but its effort limit is {lim.effort[j]:.4g} "
+                       f"{unit}")
     return out
 
 

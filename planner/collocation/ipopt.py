@@ -173,6 +173,10 @@ def run(built: BuiltNLP, warm: bool, args: dict, progress=None, objective_scale:
     finally:
         cb.target = None
     elapsed = time.perf_counter() - t0
+    if solver.stats().get("return_status") == "User_Requested_Stop":
+        # only a signal makes IPOPT stop so: its handler raised inside the iteration
+        # callback, which CasADi turned into this status; let the interruption go on
+        raise KeyboardInterrupt("interrupted inside IPOPT")
     with open(path, encoding="utf-8", errors="replace") as fh:
         fh.seek(offset)
         log = fh.read()

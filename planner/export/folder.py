@@ -1,19 +1,43 @@
-"""Writing a set of files all or nothing: a staging folder next to the target, then a move.
+"""Writing a set of files all or nothing: a staging folder on the target's file system,
+then a move.
 
 An earlier result in the target folder is replaced only once the new set is complete; on
-any failure the staging folder is removed and the target is left as it was.
+any failure (an exception, SIGINT or SIGTERM) the staging folder is removed and the
+target is left as it was. Where the staging folder goes is decided before anything is
+solved (:func:`check_output_folder` tries it):
+
+- next to the target (``.<name>.tmp-<pid>-<hex>`` in its parent), when the target does
+  not exist yet or is a plain folder on its parent's file system: the whole folder is
+  then swapped in one rename;
+- inside the target (``<target>/.planner-tmp-<pid>-<hex>``), when the target is a mount
+  point, a symlink, on another file system than its parent, or its parent cannot be
+  written: the files are then moved into it one by one, each move atomic;
+- when a move still fails across file systems (``EXDEV``), the files are copied into
+  the target as ``.<file>.part-<pid>`` under a marker ``.planner-writing-<pid>`` and
+  renamed onto their names, each rename atomic.
+
+Names carry the writing process's id: a run killed with SIGKILL leaves its staging
+folder, parts or marker behind, and the next run into the same place removes those whose
+process no longer runs.
 """
 
 from __future__ import annotations
 
+import errno
 import os
+import re
 import secrets
 import shutil
+import signal
 import tempfile
 from collections.abc import Iterable
+from contextlib import contextmanager
 from pathlib import Path
 
 from planner.errors import InputError
+
+INSIDE_PREFIX = ".planner-tmp-"
+MARKER_PREFIX = ".planner-writing-"
 
 
 def absolute(path: str | Path) -> Path:
@@ -22,7 +46,9 @@ def absolute(path: str | Path) -> Path:
 
 
 def check_output_folder(out_dir: str | Path) -> Path:
-    """Check, without writing anything, that ``out_dir`` can receive the files.
+    """Check that ``out_dir`` can receive the files, before any work is done: the path is
+    a folder or can be made one, and the place where the files will be staged can be
+    written (tried by making and removing an empty folder there).
 
     Returns:
         The absolute folder path.
@@ -43,10 +69,28 @@ def check_output_folder(out_dir: str | Path) -> Path:
     if not ancestor.is_dir():
         raise InputError(f"cannot create the output folder '{given}': {ancestor} is a file, "
                          "not a folder", key="--out")
-    if not os.access(ancestor, os.W_OK | os.X_OK):
-        raise InputError(f"cannot create the output folder '{given}': {ancestor} is not "
-                         "writable", key="--out")
+    where = staging_parent(out) if out.exists() else ancestor
+    if not os.access(where, os.W_OK | os.X_OK):
+        raise InputError(f"cannot write into '{where}': permission denied", key="--out")
+    try:  # access() does not see every reason (a read-only mount, a full disk, ...)
+        os.rmdir(tempfile.mkdtemp(prefix=f".planner-probe-{os.getpid()}-", dir=where))
+    except OSError as exc:
+        what = "write into" if where == out else "create the output folder in"
+        raise InputError(f"cannot {what} '{where}': {exc.strerror or exc}",
+                         key="--out") from None
     return out
+
+
+def staging_parent(out: Path) -> Path:
+    """The folder in which the staging folder of target ``out`` is made: its parent when
+    one rename can swap it in, else ``out`` itself (see the module's docstring)."""
+    if not out.exists():
+        return out.parent
+    if out.is_symlink() or os.path.ismount(out) or not os.access(out.parent, os.W_OK | os.X_OK):
+        return out
+    if os.stat(out).st_dev != os.stat(out.parent).st_dev:
+        return out
+    return out.parent
 
 
 def _umask() -> int:
@@ -55,8 +99,67 @@ def _umask() -> int:
     return mask
 
 
+def _running(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    except OSError:
+        return True
+    return True
+
+
+def clean_stale(out: Path) -> list[Path]:
+    """Remove what killed runs left around target ``out``: staging and swapped-out
+    folders in its parent, staging folders, parts and markers inside it, whose process
+    id no longer runs. Returns what was removed."""
+    patterns = [(out.parent, re.compile(rf"^\.{re.escape(out.name)}\.(?:tmp|old)-(\d+)-")),
+                (out, re.compile(rf"^(?:{re.escape(INSIDE_PREFIX)}|"
+                                 rf"{re.escape(MARKER_PREFIX)}|\..+\.part-)(\d+)"))]
+    removed = []
+    for folder, pattern in patterns:
+        try:
+            names = os.listdir(folder) if folder.is_dir() else []
+        except OSError:
+            continue
+        for name in names:
+            m = pattern.match(name)
+            if not m or _running(int(m.group(1))):
+                continue
+            path = folder / name
+            if path.is_dir() and not path.is_symlink():
+                shutil.rmtree(path, ignore_errors=True)
+            else:
+                try:
+                    path.unlink()
+                except OSError:
+                    continue
+            removed.append(path)
+    return removed
+
+
+@contextmanager
+def _signals_held():
+    """Hold SIGINT and SIGTERM until the block ends (they are delivered then)."""
+    held = {signal.SIGINT, signal.SIGTERM}
+    try:
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    except (AttributeError, ValueError, OSError):  # no such call here
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
 class Staging:
-    """A temporary folder next to ``out_dir`` whose files replace the target's on commit.
+    """A temporary folder on the target's file system whose files replace the target's
+    on commit.
 
     Use as a context manager: files are written into :attr:`path`; :meth:`commit` moves
     them into place; leaving the block without a commit (or with an exception) removes
@@ -66,20 +169,24 @@ class Staging:
         out_dir: the target folder.
         managed: the file names this writer owns; when the target already holds only
             such names (an earlier result), the whole folder is swapped; otherwise (or
-            when it is the working folder) the owned files are replaced one by one and
-            other files are left alone.
+            when it is the working folder, a symlink or a mount point) the owned files
+            are replaced one by one and other files are left alone.
     """
 
     def __init__(self, out_dir: str | Path, managed: Iterable[str]) -> None:
         self.out_dir = check_output_folder(out_dir)
         self.managed = frozenset(managed)
         self.path: Path | None = None
+        self.removed_stale: list[Path] = []
 
     def __enter__(self) -> Staging:
         try:
-            self.out_dir.parent.mkdir(parents=True, exist_ok=True)
-            self.path = Path(tempfile.mkdtemp(prefix=f".{self.out_dir.name}.tmp-",
-                                              dir=self.out_dir.parent))
+            self.removed_stale = clean_stale(self.out_dir)
+            parent = staging_parent(self.out_dir)
+            parent.mkdir(parents=True, exist_ok=True)
+            prefix = (INSIDE_PREFIX if parent == self.out_dir
+                      else f".{self.out_dir.name}.tmp-") + f"{os.getpid()}-"
+            self.path = Path(tempfile.mkdtemp(prefix=prefix, dir=parent))
             self.path.chmod(0o777 & ~_umask())  # mkdtemp makes it private (0700)
         except OSError as exc:
             raise InputError(f"cannot create the output folder '{self.out_dir}': "
@@ -96,7 +203,13 @@ class Staging:
         assert self.path is not None, "commit() outside the with block"
         names = sorted(os.listdir(self.path))
         try:
-            self._install(names)
+            with _signals_held():
+                try:
+                    self._install(names)
+                except OSError as exc:
+                    if exc.errno != errno.EXDEV:
+                        raise
+                    self._copy_in(names)
         except OSError as exc:
             raise InputError(f"cannot move the files into '{self.out_dir}': "
                              f"{exc.strerror or exc}", key="--out") from None
@@ -107,14 +220,12 @@ class Staging:
         if not out.exists():
             os.rename(staged, out)
             return
-        existing = set(os.listdir(out))
+        existing = set(os.listdir(out)) - {staged.name}
         cwd = absolute(os.getcwd())
         holds_cwd = cwd == out or out in cwd.parents  # renaming it would move the shell
-        # swap the whole folder only when it is a plain one: renaming a symlink would
-        # replace it, and a mount point cannot be renamed at all
-        plain = not out.is_symlink() and not os.path.ismount(out)
-        if existing <= self.managed and not holds_cwd and plain:
-            old = out.with_name(f".{out.name}.old-{secrets.token_hex(4)}")
+        beside = staged.parent != out
+        if existing <= self.managed and not holds_cwd and beside:
+            old = out.with_name(f".{out.name}.old-{os.getpid()}-{secrets.token_hex(4)}")
             os.rename(out, old)
             try:
                 os.rename(staged, out)
@@ -129,5 +240,29 @@ class Staging:
             (out / stale).unlink()
         staged.rmdir()
 
+    def _copy_in(self, names: list[str]) -> None:
+        """The fallback when no move crosses to the target's file system: copy each file
+        beside its final name under a marker, then rename it onto that name."""
+        out, staged, pid = self.out_dir, self.path, os.getpid()
+        out.mkdir(parents=True, exist_ok=True)
+        marker = out / f"{MARKER_PREFIX}{pid}"
+        marker.write_text("\n".join(names) + "\n", encoding="utf-8")
+        left = [name for name in names if (staged / name).exists()]  # not moved yet
+        parts = [out / f".{name}.part-{pid}" for name in left]
+        try:
+            for name, part in zip(left, parts):
+                shutil.copyfile(staged / name, part)
+            for name, part in zip(left, parts):
+                os.replace(part, out / name)
+            existing = set(os.listdir(out))
+            for stale in (existing & self.managed) - set(names):
+                (out / stale).unlink()
+        finally:
+            for part in parts:
+                if part.exists():
+                    part.unlink()
+            marker.unlink()
+        shutil.rmtree(staged, ignore_errors=True)
 
-__all__ = ["Staging", "absolute", "check_output_folder"]
+
+__all__ = ["Staging", "absolute", "check_output_folder", "clean_stale", "staging_parent"]
