@@ -70,9 +70,7 @@ def check_output_folder(out_dir: str | Path) -> Path:
         raise InputError(f"cannot create the output folder '{given}': {ancestor} is a file, "
                          "not a folder", key="--out")
     where = staging_parent(out) if out.exists() else ancestor
-    if not os.access(where, os.W_OK | os.X_OK):
-        raise InputError(f"cannot write into '{where}': permission denied", key="--out")
-    try:  # access() does not see every reason (a read-only mount, a full disk, ...)
+    try:  # (access() would not tell a read-only mount, a full disk, ...)
         os.rmdir(tempfile.mkdtemp(prefix=f".planner-probe-{os.getpid()}-", dir=where))
     except OSError as exc:
         what = "write into" if where == out else "create the output folder in"
@@ -88,9 +86,27 @@ def staging_parent(out: Path) -> Path:
         return out.parent
     if out.is_symlink() or os.path.ismount(out) or not os.access(out.parent, os.W_OK | os.X_OK):
         return out
-    if os.stat(out).st_dev != os.stat(out.parent).st_dev:
+    if os.stat(out).st_dev != os.stat(out.parent).st_dev or not _renames_into(out):
         return out
     return out.parent
+
+
+def _renames_into(out: Path) -> bool:
+    """Can a folder made in ``out``'s parent be renamed into ``out``? (Not across a bind
+    mount, which keeps the device number and so escapes the test above.)"""
+    try:
+        probe = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-{os.getpid()}-",
+                                      dir=out.parent))
+    except OSError:
+        return False
+    inside = out / probe.name
+    try:
+        os.rename(probe, inside)
+    except OSError:
+        os.rmdir(probe)
+        return False
+    os.rmdir(inside)
+    return True
 
 
 def _umask() -> int:

@@ -1,0 +1,117 @@
+"""SIGINT and SIGTERM at every phase of ``planner plan``: exit 130 / 143, one line that
+says "interrupted", nothing half-written; and what a SIGKILL leaves is cleaned next time.
+
+Each case runs the command in a child process in which one function of a phase is
+wrapped to send the signal to its own process at that point (a real signal, delivered
+as it would be from a terminal or ``kill``), so no timing is involved.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+REFERENCE = ROOT / "scenarios" / "reference.yaml"
+
+# module, attribute, and when (a call count) the wrapped function sends the signal
+PHASES = {
+    "loading": ("planner.scenario", "load_model", 1),
+    "compiling": ("planner.collocation.compiled", "_compile", 1),
+    "solving": ("planner.collocation.ipopt.IterationCallback", "eval", 3),
+    "writing": ("planner.export.outputs", "write_csv", 1),
+}
+
+CHILD = """
+import importlib, os, signal, sys
+from planner.cli import main
+
+module, attr, when, signum = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+try:
+    owner = importlib.import_module(module)
+except ImportError:  # a class inside a module
+    mod, cls = module.rsplit(".", 1)
+    owner = getattr(importlib.import_module(mod), cls)
+original = getattr(owner, attr)
+calls = [0]
+
+def wrapped(*args, **kwargs):
+    calls[0] += 1
+    if calls[0] == when and signum == signal.SIGKILL:
+        out = original(*args, **kwargs)  # the file is written, then the process dies
+        os.kill(os.getpid(), signum)
+    if calls[0] == when:
+        os.kill(os.getpid(), signum)
+    return original(*args, **kwargs)
+
+setattr(owner, attr, wrapped)
+sys.exit(main(sys.argv[5:]))
+"""
+
+
+def run_child(phase: str, signum: int, out: Path, cache: Path | None = None
+              ) -> subprocess.CompletedProcess:
+    """Run the plan in a child that sends itself ``signum`` in ``phase``; ``cache``: a
+    kernel cache folder (default: the usual one)."""
+    module, attr, when = PHASES[phase]
+    argv = [sys.executable, "-c", textwrap.dedent(CHILD), module, attr, str(when),
+            str(int(signum)), "plan", str(REFERENCE), "--out", str(out), "--intervals", "10",
+            "--no-animation", "--quiet"]
+    env = dict(os.environ)
+    if cache is not None:
+        env["PLANNER_CACHE_DIR"] = str(cache)
+    env.pop("PLANNER_NO_COMPILE", None)
+    return subprocess.run(argv, capture_output=True, text=True, timeout=300, env=env,
+                          cwd=out.parent)
+
+
+@pytest.mark.parametrize("phase", list(PHASES))
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_signal_at_any_phase(phase, signum, tmp_path):
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    out = runs / "out"
+    # an empty cache makes the plan compile its kernels
+    cache = tmp_path / "cache" if phase == "compiling" else None
+    run = run_child(phase, signum, out, cache)
+    assert run.returncode == 128 + int(signum), run.stderr
+    lines = run.stderr.strip().splitlines()
+    assert lines == [f"planner: interrupted by {signal.Signals(signum).name}"], run.stderr
+    assert list(runs.iterdir()) == []  # no output folder, no staging folder
+
+
+def test_an_interrupted_write_keeps_the_earlier_result(tmp_path):
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    out = runs / "out"
+    from planner.cli import main
+
+    assert main(["plan", str(REFERENCE), "--out", str(out), "--intervals", "10",
+                 "--no-animation", "--quiet"]) == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    run = run_child("writing", signal.SIGTERM, out)
+    assert run.returncode == 143, run.stderr
+    assert [p.name for p in runs.iterdir()] == ["out"]
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
+def test_what_a_killed_run_leaves_is_cleaned_by_the_next(tmp_path):
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    out = runs / "out"
+    run = run_child("writing", signal.SIGKILL, out)
+    assert run.returncode == -signal.SIGKILL
+    left = [p.name for p in runs.iterdir()]
+    assert len(left) == 1 and left[0].startswith(".out.tmp-")  # the staging folder
+    assert (runs / left[0] / "trajectory.csv").is_file()
+    from planner.cli import main
+
+    assert main(["plan", str(REFERENCE), "--out", str(out), "--intervals", "10",
+                 "--no-animation", "--quiet"]) == 0
+    assert [p.name for p in runs.iterdir()] == ["out"]
