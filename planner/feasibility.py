@@ -89,7 +89,7 @@ def duration_failure(problem: Problem) -> str:
     lim, robot = problem.limits, problem.robot
     total, worst = 0.0, (0.0, 0, 0.0)
     points = _joint_points(problem)
-    for (_, a), (_, b) in zip(points, points[1:]):
+    for (_, a), (_, b) in zip(points, points[1:], strict=False):
         if a is None or b is None:
             continue
         times = np.abs(np.asarray(b, float) - np.asarray(a, float)) / lim.velocity

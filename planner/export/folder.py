@@ -266,9 +266,9 @@ class Staging:
         left = [name for name in names if (staged / name).exists()]  # not moved yet
         parts = [out / f".{name}.part-{pid}" for name in left]
         try:
-            for name, part in zip(left, parts):
+            for name, part in zip(left, parts, strict=True):
                 shutil.copyfile(staged / name, part)
-            for name, part in zip(left, parts):
+            for name, part in zip(left, parts, strict=True):
                 os.replace(part, out / name)
             existing = set(os.listdir(out))
             for stale in (existing & self.managed) - set(names):
