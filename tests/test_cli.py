@@ -8,7 +8,10 @@ from __future__ import annotations
 
 import io
 import json
+import time
 from pathlib import Path
+
+import pytest
 
 from planner.cli import build_parser, main
 from planner.progress import Progress, format_line
@@ -167,3 +170,69 @@ def test_progress_is_silent_off_a_terminal_or_when_quiet():
 def test_format_line_tolerates_missing_fields():
     assert format_line({"iteration": 3}, 1.0) == "iter    3  1.00 s"
     assert format_line({}) == ""
+
+
+@pytest.mark.parametrize(("scenario", "option"), [
+    (ROOT / "scenarios" / "reference.yaml", ["--gridpoints", "60"]),
+    (RETIME, ["--intervals", "20"]),
+    (RETIME, ["--scheme", "trapezoidal"]),
+])
+def test_options_of_another_method_are_errors(scenario, option, tmp_path, capsys):
+    assert main(["plan", str(scenario), "--out", str(tmp_path / "x"), *option]) == 2
+    err = capsys.readouterr().err.strip()
+    other = "retime" if option[0] == "--gridpoints" else "collocation"
+    assert err.startswith(f"planner: error: {option[0]}: applies to method {other} only")
+    assert len(err.splitlines()) == 1 and list(tmp_path.iterdir()) == []
+
+
+def test_check_reports_every_file(tmp_path, capsys):
+    """A wrong file does not stop the check: every file gets its line, and the status
+    is 2 when any file is wrong (3 when the worst is a sure failure)."""
+    missing = tmp_path / "missing.yaml"
+    bad = ROOT / "tests" / "bad_inputs" / "scenario_unknown_key.yaml"
+    heavy = ROOT / "tests" / "bad_inputs" / "scenario_payload_too_heavy.yaml"
+    assert main(["check", str(CHULA2), str(bad), str(missing), str(RETIME)]) == 2
+    captured = capsys.readouterr()
+    assert [line.split(":")[0] for line in captured.out.splitlines()] == ["ok", "ok"]
+    errors = captured.err.strip().splitlines()
+    assert len(errors) == 2
+    assert str(bad) in errors[0] and f"{missing}: file not found" in errors[1]
+    assert main(["check", str(CHULA2), str(heavy)]) == 3
+    assert main(["check", str(heavy), str(missing)]) == 2
+
+
+def test_compiling_is_shown_with_its_running_time(chula2, tmp_path, monkeypatch):
+    """The kernel compiler tells its listeners when it starts and ends; the progress
+    line shows the sentence with a running time until then."""
+    import dataclasses
+
+    from planner.collocation import compiled
+
+    seen = []
+    monkeypatch.setenv("PLANNER_CACHE_DIR", str(tmp_path))
+    monkeypatch.delenv("PLANNER_NO_COMPILE", raising=False)
+
+    def compile_fails(model, scheme, target):
+        seen.append("compiler ran")
+        raise OSError("no compiler in this test")
+
+    monkeypatch.setattr(compiled, "_compile", compile_fails)
+    monkeypatch.setattr(compiled, "COMPILE_LISTENERS", [seen.append])
+    model = dataclasses.replace(chula2.model, name="listened")
+    path, note = compiled.library(model, "trapezoidal")
+    compiled.library.cache_clear()
+    assert path is None and "compiling failed" in note
+    assert seen == ["compiling the kernels of listened (trapezoidal), once per model",
+                    "compiler ran", ""]
+
+    term = FakeTerminal()
+    progress = Progress(term, min_interval=0.0)
+    progress.note(seen[0])
+    for _ in range(1000):  # the line is drawn by a thread: wait for its first drawing
+        if term.getvalue():
+            break
+        time.sleep(0.01)
+    progress.note("")
+    assert term.getvalue().startswith(f"\r{seen[0]}: 0 s")
+    progress.finish()
+    assert term.getvalue().endswith("\r")
