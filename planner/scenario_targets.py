@@ -52,7 +52,7 @@ def read_target(r: Reader, robot: Robot, limits: Limits, *, joint_only: bool = F
         r.error("give either joint positions (positions, velocities) or a tool target "
                 "(tool_position, tool_axis), not both", key)
     if has_tool:
-        return _read_tool(r)
+        return _fitting(r, _read_tool(r), robot)
     if not has_joint:
         what = "'positions'" if joint_only else "'positions' or 'tool_position'"
         r.error(f"needs {what}")
@@ -85,6 +85,19 @@ def _read_tool(r: Reader) -> ToolTarget:
                     "tool_axis")
         axis = axis / norm
     return ToolTarget(position=position, axis=axis)
+
+
+def _fitting(r: Reader, target: ToolTarget, robot: Robot) -> ToolTarget:
+    """``target`` when the arm has joints enough for what it constrains (a position 3
+    coordinates, an axis 2 more); else an InputError that says which part to drop."""
+    n = robot.n
+    if n < 3:
+        r.error(f"a tool position constrains 3 coordinates, but {robot.name} has {n} "
+                "joints: give joint positions instead", "tool_position")
+    if target.axis is not None and n < 5:
+        r.error(f"a tool position and axis constrain 5 coordinates, but {robot.name} has "
+                f"{n} joints: drop tool_axis (a position alone constrains 3)", "tool_axis")
+    return target
 
 
 def check_in_range(r: Reader, key: str, q: np.ndarray, robot: Robot, limits: Limits,

@@ -9,6 +9,8 @@ per model, from a few deterministic starting points.
 
 from __future__ import annotations
 
+import io
+from contextlib import contextmanager, redirect_stderr, redirect_stdout
 from functools import lru_cache
 
 import casadi as ca
@@ -22,6 +24,27 @@ from planner.robot import Robot
 
 _OPTIONS = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
             "ipopt.tol": 1e-10, "ipopt.max_iter": 200}
+
+
+# What CasADi printed while solving (its warnings), kept for the solver's log instead
+# of the terminal; :func:`take_messages` empties it.
+_MESSAGES: list[str] = []
+
+
+@contextmanager
+def _captured():
+    buffer = io.StringIO()
+    with redirect_stdout(buffer), redirect_stderr(buffer):
+        yield
+    if buffer.getvalue() and buffer.getvalue() not in _MESSAGES:
+        _MESSAGES.append(buffer.getvalue())
+
+
+def take_messages() -> str:
+    """CasADi's output captured since the last call, as log text."""
+    text = "".join(_MESSAGES)
+    _MESSAGES.clear()
+    return f"inverse kinematics of the initial guess:\n{text}" if text else ""
 
 
 @lru_cache(maxsize=16)
@@ -73,7 +96,8 @@ def solve_ik(robot: Robot, target: ToolTarget, reference: np.ndarray,
     starts += [rng.uniform(lower, upper) for _ in range(max(tries - 2, 0))]
     best, best_err = starts[0], np.inf
     for x0 in starts[:tries]:
-        sol = solver(x0=x0, p=p, lbx=lower, ubx=upper, lbg=lbg, ubg=ubg)
+        with _captured():
+            sol = solver(x0=x0, p=p, lbx=lower, ubx=upper, lbg=lbg, ubg=ubg)
         q = np.array(sol["x"]).ravel()
         err = ik_error(robot, q, target)
         if err < best_err - 1e-12:

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.collocation import refine
+from planner.collocation import ik, refine
 from planner.collocation.bounds import (
     NumericNLP,
     PointFactors,
@@ -182,7 +182,7 @@ def _result(problem, built, attempts, traj, checked, refine_ok, notes, build_tim
     att = attempts[-1]
     scheme = built.kernels.scheme
     iterations = sum(a.iterations for a in attempts)
-    log = "\n".join(a.log for a in attempts)
+    log = "\n".join([*filter(None, [ik.take_messages()]), *(a.log for a in attempts)])
     common = dict(problem=problem, method="collocation", iterations=iterations,
                   build_time=build_time, solve_time=solve_time, scheme=scheme.name,
                   intervals=built.layout.N, log=log, notes=notes)
