@@ -102,13 +102,16 @@ def test_stale_staging_of_dead_runs_is_removed(chula2, tmp_path):
         (folder / "trajectory.csv").write_text("half\n")
     (out / f"{MARKER_PREFIX}{dead}").write_text("trajectory.csv\n")
     (out / f".trajectory.csv.part-{dead}").write_text("half\n")
+    (tmp_path / f".planner-probe-{dead}-abcd").mkdir()
+    mine = out / f".notes.part-{dead}"  # not a file the planner writes: left alone
+    mine.write_text("mine\n")
     kept = tmp_path / f".out.tmp-{alive}-abcd1234"  # a run still going: left alone
     kept.mkdir()
     other = tmp_path / f".other.tmp-{dead}-abcd1234"  # another target's: left alone
     other.mkdir()
     write_outputs(make_result(chula2), out, animation=False)
     assert written(tmp_path) == {"out", kept.name, other.name}
-    assert written(out) == set(OUTPUT_FILES) - {"animation.html"}
+    assert written(out) == set(OUTPUT_FILES) - {"animation.html"} | {mine.name}
 
 
 def test_an_existing_folder_that_cannot_be_written_is_found_before_solving(

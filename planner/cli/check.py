@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import traceback
 from pathlib import Path
 
 from planner.errors import InputError, NoSolutionError
@@ -38,6 +39,8 @@ def run(args: argparse.Namespace) -> int:
         try:
             line, warning = check_file(Path(name))
         except (InputError, NoSolutionError, OSError) as exc:
+            if getattr(args, "debug", False):
+                traceback.print_exc()
             status, text = describe(exc)
             print(f"planner: {text}", file=sys.stderr)
             worst = 2 if 2 in (status, worst) else max(worst, status)

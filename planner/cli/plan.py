@@ -1,8 +1,10 @@
 """``planner plan SCENARIO [--out DIR]``: solve a scenario and write its files.
 
-The output folder (default ``out/<scenario name>/``) is checked before solving; the
-files are written into a staging folder next to it and moved into place only when all
-are complete, so a failure leaves an earlier result untouched.
+The output folder (default ``out/<scenario name>/``) is checked before solving, and
+what killed runs left there is removed; the files are written into a staging folder on
+its file system and moved into place only when all are complete, so a failure or an
+interruption leaves an earlier result untouched. Options of the other method
+(``--gridpoints`` for collocation, ``--intervals``/``--scheme`` for retime) are errors.
 """
 
 from __future__ import annotations
@@ -12,7 +14,8 @@ import sys
 from pathlib import Path
 
 from planner.errors import InputError, NoSolutionError
-from planner.export import check_output_folder, write_outputs
+from planner.export import OUTPUT_FILES, check_output_folder, write_outputs
+from planner.export.folder import clean_stale
 from planner.planning import plan
 from planner.progress import Progress
 from planner.report import summary_text
@@ -52,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
     problem = with_options(problem, intervals=args.intervals, scheme=args.scheme,
                            gridpoints=args.gridpoints, rate=args.rate)
     out_dir = Path(args.out) if args.out else Path("out") / problem.name
-    check_output_folder(out_dir)
+    clean_stale(check_output_folder(out_dir), OUTPUT_FILES)  # what killed runs left
 
     progress = Progress(quiet=args.quiet)
     from planner.collocation import compiled

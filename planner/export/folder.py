@@ -38,6 +38,7 @@ from planner.errors import InputError
 
 INSIDE_PREFIX = ".planner-tmp-"
 MARKER_PREFIX = ".planner-writing-"
+PROBE_PREFIX = ".planner-probe-"
 
 
 def absolute(path: str | Path) -> Path:
@@ -71,7 +72,7 @@ def check_output_folder(out_dir: str | Path) -> Path:
                          "not a folder", key="--out")
     where = staging_parent(out) if out.exists() else ancestor
     try:  # (access() would not tell a read-only mount, a full disk, ...)
-        os.rmdir(tempfile.mkdtemp(prefix=f".planner-probe-{os.getpid()}-", dir=where))
+        os.rmdir(tempfile.mkdtemp(prefix=f"{PROBE_PREFIX}{os.getpid()}-", dir=where))
     except OSError as exc:
         what = "write into" if where == out else "create the output folder in"
         raise InputError(f"cannot {what} '{where}': {exc.strerror or exc}",
@@ -95,8 +96,7 @@ def _renames_into(out: Path) -> bool:
     """Can a folder made in ``out``'s parent be renamed into ``out``? (Not across a bind
     mount, which keeps the device number and so escapes the test above.)"""
     try:
-        probe = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-{os.getpid()}-",
-                                      dir=out.parent))
+        probe = Path(tempfile.mkdtemp(prefix=f"{PROBE_PREFIX}{os.getpid()}-", dir=out.parent))
     except OSError:
         return False
     inside = out / probe.name
@@ -129,13 +129,17 @@ def _running(pid: int) -> bool:
     return True
 
 
-def clean_stale(out: Path) -> list[Path]:
-    """Remove what killed runs left around target ``out``: staging and swapped-out
-    folders in its parent, staging folders, parts and markers inside it, whose process
-    id no longer runs. Returns what was removed."""
-    patterns = [(out.parent, re.compile(rf"^\.{re.escape(out.name)}\.(?:tmp|old)-(\d+)-")),
-                (out, re.compile(rf"^(?:{re.escape(INSIDE_PREFIX)}|"
-                                 rf"{re.escape(MARKER_PREFIX)}|\..+\.part-)(\d+)"))]
+def clean_stale(out: Path, managed: Iterable[str] = ()) -> list[Path]:
+    """Remove what killed runs left around target ``out``: staging, swapped-out and probe
+    folders in its parent; staging and probe folders, markers and parts of the
+    ``managed`` files inside it; those whose process id no longer runs. Returns what was
+    removed."""
+    probe = re.escape(PROBE_PREFIX)
+    parts = "|".join(re.escape(name) for name in managed) or "(?!)"
+    patterns = [(out.parent, re.compile(rf"^(?:\.{re.escape(out.name)}\.(?:tmp|old)-|{probe})"
+                                        rf"(\d+)-")),
+                (out, re.compile(rf"^(?:{re.escape(INSIDE_PREFIX)}|{re.escape(MARKER_PREFIX)}|"
+                                 rf"{probe}|\.(?:{parts})\.part-)(\d+)"))]
     removed = []
     for folder, pattern in patterns:
         try:
@@ -197,7 +201,7 @@ class Staging:
 
     def __enter__(self) -> Staging:
         try:
-            self.removed_stale = clean_stale(self.out_dir)
+            self.removed_stale = clean_stale(self.out_dir, self.managed)
             parent = staging_parent(self.out_dir)
             parent.mkdir(parents=True, exist_ok=True)
             prefix = (INSIDE_PREFIX if parent == self.out_dir
