@@ -73,6 +73,14 @@ def check_file(path: Path) -> tuple[str, str]:
         raise InputError("is neither a robot model (it would list 'joints') nor a scenario "
                          "(it would name its 'robot')", file=str(path))
     problem = read_scenario(data, path)
+    if problem.method == "collocation":  # what plan refuses as input comes first
+        from planner.collocation.validate import validate
+
+        try:
+            validate(problem)
+        except InputError as exc:
+            exc.file = exc.file or str(path)
+            raise
     unreachable = reach_failure(problem) or sure_failure(problem)
     if unreachable:
         raise NoSolutionError(f"{path}: {unreachable}")
