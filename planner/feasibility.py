@@ -10,6 +10,8 @@ limit and by how much, with units.
 - :func:`duration_failure`: each joint needs at least ``|dq| / v`` to move by ``dq`` at
   its velocity limit ``v``; when that exceeds the longest plan allowed, or the fixed
   duration, the limit is impossible.
+- :func:`check_rows`: the same bound times the output rate is the least number of rows
+  the export will have; above ``MAX_ROWS`` that is an input error, told before solving.
 - :func:`gravity_failure`: a prismatic joint whose axis stays parallel to gravity
   carries the links beyond it; over any motion from rest to rest its mean force is their
   weight (the vertical momentum starts and ends at zero), less at most what friction can
@@ -83,10 +85,11 @@ def _joint_points(problem: Problem) -> list[tuple[str, np.ndarray | None]]:
     return points
 
 
-def duration_failure(problem: Problem) -> str:
-    """A sentence when the velocity limits alone make the motion longer than a plan may
-    last (or than its fixed duration), else ''."""
-    lim, robot = problem.limits, problem.robot
+def _shortest_time(problem: Problem) -> tuple[float, int, float]:
+    """A lower bound of the duration [s] from the velocity limits (each leg between
+    joint-space points takes at least its slowest joint's ``|dq| / v``), with the joint
+    and the distance of the longest leg's bound."""
+    lim = problem.limits
     total, worst = 0.0, (0.0, 0, 0.0)
     points = _joint_points(problem)
     for (_, a), (_, b) in zip(points, points[1:], strict=False):
@@ -97,7 +100,14 @@ def duration_failure(problem: Problem) -> str:
         total += float(times[j])
         if times[j] > worst[0]:
             worst = (float(times[j]), j, float(abs(b[j] - a[j])))
-    _, j, dist = worst
+    return total, worst[1], worst[2]
+
+
+def duration_failure(problem: Problem) -> str:
+    """A sentence when the velocity limits alone make the motion longer than a plan may
+    last (or than its fixed duration), else ''."""
+    lim, robot = problem.limits, problem.robot
+    total, j, dist = _shortest_time(problem)
     if total <= 0:
         return ""
     limit = problem.duration if problem.duration is not None else MAX_DURATION
@@ -111,6 +121,24 @@ def duration_failure(problem: Problem) -> str:
                 f"need at least {total:.6g} s ({why})")
     return (f"the velocity limits are too low for this motion: it takes at least {total:.6g} "
             f"s ({why}), more than the {MAX_DURATION:g} s a plan may last")
+
+
+def check_rows(problem: Problem) -> None:
+    """Raise InputError when the motion lasts so long at the velocity limits that its
+    export at the output rate would exceed MAX_ROWS (known before solving).
+
+    Raises:
+        InputError: at key ``output.rate``.
+    """
+    from planner.errors import InputError
+    from planner.scenario import MAX_ROWS
+
+    shortest = _shortest_time(problem)[0]
+    if shortest * problem.output_rate > MAX_ROWS:
+        raise InputError(f"the motion takes at least {shortest:.6g} s at the velocity limits: "
+                         f"at {problem.output_rate:g} samples per second more than the "
+                         f"{MAX_ROWS} rows written at most (lower the rate)",
+                         file=problem.source or None, key="output.rate")
 
 
 def _at_rest(target) -> bool:
@@ -167,4 +195,5 @@ def sure_failure(problem: Problem) -> str:
     return duration_failure(problem) or gravity_failure(problem)
 
 
-__all__ = ["duration_failure", "gravity_failure", "leaves_range", "sure_failure", "unit"]
+__all__ = ["check_rows", "duration_failure", "gravity_failure", "leaves_range", "sure_failure",
+           "unit"]

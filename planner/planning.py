@@ -46,7 +46,7 @@ def plan(problem: Problem | str | os.PathLike, *,
     if unreachable:
         return PlanResult(success=False, status="unreachable", message=unreachable,
                           problem=problem, method=problem.method)
-    from planner.feasibility import sure_failure  # limits that no motion can meet
+    from planner.feasibility import check_rows, sure_failure  # known before solving
 
     if problem.method == "collocation":  # its input errors come before any failure
         from planner.collocation.validate import validate
@@ -56,6 +56,7 @@ def plan(problem: Problem | str | os.PathLike, *,
     if impossible:
         return PlanResult(success=False, status="infeasible_limits", message=impossible,
                           problem=problem, method=problem.method)
+    check_rows(problem)
     module = "planner.collocation" if problem.method == "collocation" else "planner.retime"
     solver = importlib.import_module(module)
     try:

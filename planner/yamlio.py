@@ -24,6 +24,7 @@ from planner.errors import InputError
 # Entries in one list, checked while the file is parsed (before anything is converted):
 # no scenario or model needs more, and a huge list would take minutes to read
 MAX_LIST_LENGTH = 10_000
+MAX_FILE_BYTES = 16 * 2**20  # a scenario of 1000 waypoints is about 50 kB
 _OPENED_RE = re.compile(r"^while (?:parsing|constructing|scanning) an? (.+)$")
 _MAX_MAGNITUDE = 1e12  # larger numbers are typing mistakes, and would spoil the numerics
 _PI_RE = re.compile(
@@ -45,6 +46,10 @@ def load_yaml(path: str | Path) -> Any:
         raise InputError("file not found", file=str(path))
     if path.is_dir():
         raise InputError("is a folder, not a file", file=str(path))
+    size = path.stat().st_size
+    if size > MAX_FILE_BYTES:
+        raise InputError(f"is {size / 2**20:.1f} MiB; at most {MAX_FILE_BYTES // 2**20} MiB is "
+                         "read", file=str(path))
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:

@@ -145,3 +145,13 @@ def test_waypoints_are_capped(tmp_path):
     with pytest.raises(InputError, match=f"path: has {MAX_WAYPOINTS + 1} waypoints; at most "
                                          f"{MAX_WAYPOINTS} are accepted"):
         load_scenario(scenario)
+
+
+def test_huge_files_are_refused_unread(tmp_path):
+    from planner.yamlio import MAX_FILE_BYTES
+
+    big = tmp_path / "big.yaml"
+    with open(big, "wb") as fh:
+        fh.truncate(MAX_FILE_BYTES + 1)  # sparse: nothing to write
+    with pytest.raises(InputError, match="big.yaml: is 16.0 MiB; at most 16 MiB is read"):
+        load_scenario(big)

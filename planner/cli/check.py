@@ -15,7 +15,7 @@ import traceback
 from pathlib import Path
 
 from planner.errors import InputError, NoSolutionError
-from planner.feasibility import sure_failure
+from planner.feasibility import check_rows, sure_failure
 from planner.model import load_model
 from planner.planning import gravity_hint, reach_failure
 from planner.problem import ToolTarget
@@ -84,6 +84,7 @@ def check_file(path: Path) -> tuple[str, str]:
     unreachable = reach_failure(problem) or sure_failure(problem)
     if unreachable:
         raise NoSolutionError(f"{path}: {unreachable}")
+    check_rows(problem)
     goal = "tool target" if isinstance(problem.goal, ToolTarget) else "joint positions"
     how = (f"{problem.collocation.scheme}, {problem.collocation.intervals} intervals"
            if problem.method == "collocation" else "TOPPRA")
