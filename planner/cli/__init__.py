@@ -49,18 +49,19 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
     received: list[int] = []
     previous = _catch_signals(received)
+    args = None
     try:
+        parser = build_parser()  # (imports the subcommands: a signal may come meanwhile)
+        args = parser.parse_args(argv)
         return int(args._run(args) or 0)
     except KeyboardInterrupt:
         signum = received[-1] if received else signal.SIGINT
         print(f"planner: interrupted by {signal.Signals(signum).name}", file=sys.stderr)
         return 128 + int(signum)
     except Exception as exc:
-        if args.debug:
+        if getattr(args, "debug", False):
             traceback.print_exc()
         status, line = describe(exc)
         print(f"planner: {line}", file=sys.stderr)
