@@ -115,3 +115,21 @@ def test_what_a_killed_run_leaves_is_cleaned_by_the_next(tmp_path):
     assert main(["plan", str(REFERENCE), "--out", str(out), "--intervals", "10",
                  "--no-animation", "--quiet"]) == 0
     assert [p.name for p in runs.iterdir()] == ["out"]
+
+
+def test_an_error_in_a_progress_callable_is_not_an_interruption(chula2):
+    """IPOPT stops in the same way when the iteration callback raises: an ordinary
+    exception from the caller's progress callable comes back as itself."""
+    import numpy as np
+
+    from planner.planning import plan
+    from planner.problem import CollocationOptions, JointTarget, Problem
+
+    def broken(info):
+        raise ValueError("a broken progress display")
+
+    problem = Problem(chula2, JointTarget(np.zeros(5)),
+                      JointTarget(np.array([1.5, -1.0, -0.15, 1.0, 0.5])),
+                      collocation=CollocationOptions(intervals=10))
+    with pytest.raises(ValueError, match="a broken progress display"):
+        plan(problem, progress=broken)

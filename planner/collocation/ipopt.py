@@ -84,6 +84,7 @@ class IterationCallback(ca.Callback):
         self.p = np.zeros(self.np)
         self.count = 0
         self.started = 0.0
+        self.error: Exception | None = None
         self.construct("plc_iteration", {})
 
     def get_n_in(self):
@@ -108,8 +109,16 @@ class IterationCallback(ca.Callback):
         self.objective_scale = objective_scale
         self.count = 0
         self.started = time.perf_counter()
+        self.error: Exception | None = None
 
     def eval(self, arg):
+        try:
+            return self._eval(arg)
+        except Exception as exc:  # a bug: told apart from an interruption (see run)
+            self.error = exc
+            raise
+
+    def _eval(self, arg):
         if self.target is None:
             return [0]
         x = np.array(arg[0]).ravel()
@@ -174,8 +183,11 @@ def run(built: BuiltNLP, warm: bool, args: dict, progress=None, objective_scale:
         cb.target = None
     elapsed = time.perf_counter() - t0
     if solver.stats().get("return_status") == "User_Requested_Stop":
-        # only a signal makes IPOPT stop so: its handler raised inside the iteration
-        # callback, which CasADi turned into this status; let the interruption go on
+        # the callback never asks to stop: it raised, and CasADi turned that into this
+        # status. A progress callable's error is raised again; else a signal's handler
+        # (SIGINT, or SIGTERM as set by planner.cli) raised: the interruption goes on
+        if cb.error is not None:
+            raise cb.error
         raise KeyboardInterrupt("interrupted inside IPOPT")
     with open(path, encoding="utf-8", errors="replace") as fh:
         fh.seek(offset)
