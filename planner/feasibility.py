@@ -64,7 +64,8 @@ def leaves_range(q: np.ndarray, qd: np.ndarray, robot: Robot, limits: Limits,
             if room <= _TOL:
                 return j, (f"joint {name} is at its {which} limit {bound:g} {pu} and {moving} "
                            f"{'outward' if sign > 0 else 'from beyond it'} at {qd[j]:g} {vu}: "
-                           f"it would leave its range")
+                           f"{'it would leave' if sign > 0 else 'it would come from outside'} "
+                           "its range")
             if braking > room * (1 + 1e-9):
                 return j, (f"joint {name} {moving} at {qd[j]:g} {vu}, {room:.6g} {pu} from "
                            f"its {which} limit {bound:g} {pu}; at its acceleration limit "

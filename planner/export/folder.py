@@ -124,7 +124,7 @@ def _running(pid: int) -> bool:
         return False
     except PermissionError:  # another user's process
         return True
-    except OSError:
+    except (OSError, OverflowError):  # not ours to judge: leave it alone
         return True
     return True
 
