@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.model import RobotModel
-from planner.options import option
+from planner.options import exact, option
 
 KINDS = ("position", "velocity", "acceleration", "effort")
 
@@ -90,20 +90,25 @@ class Limits:
                 for j, name in enumerate(joint_names)}
 
 
+POSITION_TOLERANCE = 1e-9  # [rad or m]
+
+
 def position_violation(q: np.ndarray, model: RobotModel, limits: Limits) -> tuple[int, str] | None:
     """The first joint whose position ``q[j]`` (shape (n,)) leaves its range, as
     (j, a sentence naming the joint, the value and the range), or None.
 
-    Positions within 1e-9 of the range's width (at least 1e-9) past a bound count as
-    inside: they are the bound written with rounding.
+    Positions at most :data:`POSITION_TOLERANCE` past a bound count as inside: they are
+    the bound written with rounding (readers clip them onto it).
     """
-    tol = 1e-9 * np.maximum(1.0, np.abs(limits.upper - limits.lower))
+    tol = np.full(len(model.joints), POSITION_TOLERANCE)
     for j, joint in enumerate(model.joints):
         lo, hi = limits.lower[j], limits.upper[j]
         if not lo - tol[j] <= q[j] <= hi + tol[j]:
             unit = "rad" if joint.is_revolute else "m"
-            return j, (f"joint {joint.name} = {q[j]:g} {unit} is outside its range "
-                       f"[{lo:g}, {hi:g}] {unit}")
+            excess = float(lo - q[j] if q[j] < lo else q[j] - hi)
+            return j, (f"joint {joint.name} = {exact(q[j])} {unit} is outside its range "
+                       f"[{exact(lo)}, {exact(hi)}] {unit} (by {excess:.3g} {unit}; "
+                       f"{tol[j]:g} is accepted and clipped)")
     return None
 
 

@@ -143,17 +143,25 @@ def replace_checked(obj: Any, keys: dict[str, str] | None = None, **changes: Any
 
 # -- the sentences, shared with the YAML reader --------------------------------------------
 
+def exact(x: float) -> str:
+    """``x`` in the shortest form (``:g``) when that reads back as the same number, else
+    with every digit needed (``repr``): 1.0000001 is not printed as 1."""
+    x = float(x)
+    short = f"{x:g}"
+    return short if float(short) == x else repr(x)
+
+
 def range_problem(x: float, *, positive: bool = False, nonnegative: bool = False,
                   low: float | None = None, high: float | None = None) -> str | None:
     """Why number ``x`` is out of range, or None."""
     if positive and not x > 0:
-        return f"must be greater than zero, got {x:g}"
+        return f"must be greater than zero, got {exact(x)}"
     if nonnegative and x < 0:
-        return f"must not be negative, got {x:g}"
+        return f"must not be negative, got {exact(x)}"
     if low is not None and x < low:
-        return f"must be at least {low:g}, got {x:g}"
+        return f"must be at least {exact(low)}, got {exact(x)}"
     if high is not None and x > high:
-        return f"must be at most {high:g}, got {x:g}"
+        return f"must be at most {exact(high)}, got {exact(x)}"
     return None
 
 

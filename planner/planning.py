@@ -56,6 +56,17 @@ def plan(problem: Problem | str | os.PathLike, *,
     if unreachable:
         return PlanResult(success=False, status=Status.UNREACHABLE, message=unreachable,
                           problem=problem, method=problem.method)
+    from planner.feasibility import check_rows, sure_failure  # known before solving
+
+    if problem.method == "collocation":  # its input errors come before any failure
+        from planner.collocation.validate import validate
+
+        validate(problem)
+    impossible = sure_failure(problem)
+    if impossible:
+        return PlanResult(success=False, status=Status.INFEASIBLE, message=impossible,
+                          problem=problem, method=problem.method)
+    check_rows(problem)
     solve = METHODS[problem.method]
     result = solve(problem, progress=progress)
     if not result.success:

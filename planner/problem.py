@@ -23,6 +23,7 @@ SCHEMES: tuple[str, ...] = get_args(Scheme)
 METHODS: tuple[str, ...] = get_args(Method)
 MAX_DURATION = 3600.0  # [s]
 MAX_WEIGHT = 1e6  # of an objective term
+MAX_ROWS = 2_000_000  # samples per exported file: beyond this the files are too large to use
 
 
 @dataclass(frozen=True, eq=False)

@@ -8,7 +8,10 @@ from __future__ import annotations
 
 import io
 import json
+import time
 from pathlib import Path
+
+import pytest
 
 from planner.cli import build_parser, main
 from planner.progress import Progress, format_line
@@ -72,11 +75,26 @@ def test_check_tells_models_from_scenarios(capsys):
     assert lines[1].startswith(f"ok: {RETIME}: scenario 'retime' for robot chula2")
 
 
-def test_check_warns_when_gravity_beats_the_effort_limit(capsys):
+def test_check_refuses_a_load_the_quill_cannot_carry(capsys):
+    """The vertical quill's mean force from rest to rest is the weight it carries: no
+    solve is needed to tell that 12 N cannot move 18.64 N."""
     weak = ROOT / "tests" / "bad_inputs" / "scenario_weak_limits.yaml"
-    assert main(["check", str(weak)]) == 0  # well formed; only solving can tell
+    assert main(["check", str(weak)]) == 3
     err = capsys.readouterr().err
-    assert "warning" in err and "needs 18.64 of d3 but its effort limit is 12" in err
+    assert "needs a mean force of 18.64 N on d3" in err and "effort limit is 12 N" in err
+
+
+def test_check_warns_when_gravity_beats_a_revolute_limit(tmp_path, capsys):
+    """For a revolute joint gravity at the start is a hint, not a sure failure: the arm
+    may move where gravity needs less."""
+    scenario = tmp_path / "weak.yaml"
+    scenario.write_text(f"robot: {ROOT / 'models' / 'puma560.yaml'}\n"
+                        "limits: {effort_scale: 0.05}\n"
+                        "start: {positions: [0, 0, 0, 0, 0, 0]}\n"
+                        "goal: {positions: [0.5, 0, 0, 0, 0, 0]}\n")
+    assert main(["check", str(scenario)]) == 0
+    err = capsys.readouterr().err
+    assert "warning" in err and " N m on q2 but its effort limit is " in err
 
 
 def test_check_rejects_other_yaml(tmp_path, capsys):
@@ -152,3 +170,69 @@ def test_progress_is_silent_off_a_terminal_or_when_quiet():
 def test_format_line_tolerates_missing_fields():
     assert format_line({"iteration": 3}, 1.0) == "iter    3  1.00 s"
     assert format_line({}) == ""
+
+
+@pytest.mark.parametrize(("scenario", "option"), [
+    (ROOT / "scenarios" / "reference.yaml", ["--gridpoints", "60"]),
+    (RETIME, ["--intervals", "20"]),
+    (RETIME, ["--scheme", "trapezoidal"]),
+])
+def test_options_of_another_method_are_errors(scenario, option, tmp_path, capsys):
+    assert main(["plan", str(scenario), "--out", str(tmp_path / "x"), *option]) == 2
+    err = capsys.readouterr().err.strip()
+    other = "retime" if option[0] == "--gridpoints" else "collocation"
+    assert err.startswith(f"planner: error: {option[0]}: applies to method {other} only")
+    assert len(err.splitlines()) == 1 and list(tmp_path.iterdir()) == []
+
+
+def test_check_reports_every_file(tmp_path, capsys):
+    """A wrong file does not stop the check: every file gets its line, and the status
+    is 2 when any file is wrong (3 when the worst is a sure failure)."""
+    missing = tmp_path / "missing.yaml"
+    bad = ROOT / "tests" / "bad_inputs" / "scenario_unknown_key.yaml"
+    heavy = ROOT / "tests" / "bad_inputs" / "scenario_payload_too_heavy.yaml"
+    assert main(["check", str(CHULA2), str(bad), str(missing), str(RETIME)]) == 2
+    captured = capsys.readouterr()
+    assert [line.split(":")[0] for line in captured.out.splitlines()] == ["ok", "ok"]
+    errors = captured.err.strip().splitlines()
+    assert len(errors) == 2
+    assert str(bad) in errors[0] and f"{missing}: file not found" in errors[1]
+    assert main(["check", str(CHULA2), str(heavy)]) == 3
+    assert main(["check", str(heavy), str(missing)]) == 2
+
+
+def test_compiling_is_shown_with_its_running_time(chula2, tmp_path, monkeypatch):
+    """The kernel compiler tells its listeners when it starts and ends; the progress
+    line shows the sentence with a running time until then."""
+    import dataclasses
+
+    from planner.collocation.nlp import compiled
+
+    seen = []
+    monkeypatch.setenv("PLANNER_CACHE_DIR", str(tmp_path))
+    monkeypatch.delenv("PLANNER_NO_COMPILE", raising=False)
+
+    def compile_fails(model, scheme, target):
+        seen.append("compiler ran")
+        raise OSError("no compiler in this test")
+
+    monkeypatch.setattr(compiled, "_compile", compile_fails)
+    monkeypatch.setattr(compiled, "COMPILE_LISTENERS", [seen.append])
+    model = dataclasses.replace(chula2.model, name="listened")
+    path, note = compiled.library(model, "trapezoidal")
+    compiled.library.cache.clear()
+    assert path is None and "compiling failed" in note
+    assert seen == ["compiling the kernels of listened (trapezoidal), once per model",
+                    "compiler ran", ""]
+
+    term = FakeTerminal()
+    progress = Progress(term, min_interval=0.0)
+    progress.note(seen[0])
+    for _ in range(1000):  # the line is drawn by a thread: wait for its first drawing
+        if term.getvalue():
+            break
+        time.sleep(0.01)
+    progress.note("")
+    assert term.getvalue().startswith(f"\r{seen[0]}: 0 s")
+    progress.finish()
+    assert term.getvalue().endswith("\r")

@@ -2,16 +2,20 @@
 
 A file with a ``joints`` list is read as a robot model, one with a ``robot`` key as a
 scenario. A scenario is also checked for what can be told without solving: a tool
-target out of the arm's reach (exit status 3). The first wrong file stops the check.
+target out of the arm's reach, or a motion the limits cannot allow (exit status 3).
+Every file is checked, each with its own line; the exit status is 2 when any file is
+wrong, else 3 when any has no solution, else 0.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+import traceback
 from pathlib import Path
 
 from planner.errors import InputError, NoSolutionError
+from planner.feasibility import check_rows, sure_failure
 from planner.io.model_file import load_model
 from planner.io.scenario import is_scenario, read_scenario
 from planner.io.yaml_reader import load_yaml
@@ -25,13 +29,31 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from planner.cli import describe
+
+    if len(args.files) == 1:  # one file: its error goes through the usual path
+        _report(args, args.files[0], *check_file(Path(args.files[0])))
+        return 0
+    worst = 0
     for name in args.files:
-        line, warning = check_file(Path(name))
-        if not args.quiet:
-            print(line)
-            if warning:
-                print(f"planner: warning: {name}: {warning}", file=sys.stderr)
-    return 0
+        try:
+            line, warning = check_file(Path(name))
+        except (InputError, NoSolutionError, OSError) as exc:
+            if getattr(args, "debug", False):
+                traceback.print_exc()
+            status, text = describe(exc)
+            print(f"planner: {text}", file=sys.stderr)
+            worst = 2 if 2 in (status, worst) else max(worst, status)
+            continue
+        _report(args, name, line, warning)
+    return worst
+
+
+def _report(args: argparse.Namespace, name: str, line: str, warning: str) -> None:
+    if not args.quiet:
+        print(line)
+        if warning:
+            print(f"planner: warning: {name}: {warning}", file=sys.stderr)
 
 
 def check_file(path: Path) -> tuple[str, str]:
@@ -39,7 +61,8 @@ def check_file(path: Path) -> tuple[str, str]:
 
     Raises:
         InputError: the file is wrong.
-        NoSolutionError: a scenario's tool target is out of reach.
+        NoSolutionError: a scenario's tool target is out of reach, or its limits cannot
+            allow the motion.
     """
     data = load_yaml(path)
     if isinstance(data, dict) and "joints" in data and "robot" not in data:
@@ -50,9 +73,18 @@ def check_file(path: Path) -> tuple[str, str]:
         raise InputError("is neither a robot model (it would list 'joints') nor a scenario "
                          "(it would name its 'robot')", file=str(path))
     problem = read_scenario(data, path)
-    unreachable = reach_failure(problem)
+    if problem.method == "collocation":  # what plan refuses as input comes first
+        from planner.collocation.validate import validate
+
+        try:
+            validate(problem)
+        except InputError as exc:
+            exc.file = exc.file or str(path)
+            raise
+    unreachable = reach_failure(problem) or sure_failure(problem)
     if unreachable:
-        raise NoSolutionError(unreachable)
+        raise NoSolutionError(f"{path}: {unreachable}")
+    check_rows(problem)
     goal = "tool target" if isinstance(problem.goal, ToolTarget) else "joint positions"
     how = (f"{problem.collocation.scheme}, {problem.collocation.intervals} intervals"
            if problem.method == "collocation" else "TOPPRA")

@@ -1,8 +1,10 @@
 """``planner plan SCENARIO [--out DIR]``: solve a scenario and write its files.
 
-The output folder (default ``out/<scenario name>/``) is checked before solving; the
-files are written into a staging folder next to it and moved into place only when all
-are complete, so a failure leaves an earlier result untouched.
+The output folder (default ``out/<scenario name>/``) is checked before solving, and
+what killed runs left there is removed; the files are written into a staging folder on
+its file system and moved into place only when all are complete, so a failure or an
+interruption leaves an earlier result untouched. Options of the other method
+(``--gridpoints`` for collocation, ``--intervals``/``--scheme`` for retime) are errors.
 """
 
 from __future__ import annotations
@@ -12,7 +14,8 @@ import sys
 from pathlib import Path
 
 from planner.errors import InputError, NoSolutionError
-from planner.export import check_output_folder, write_outputs
+from planner.export import OUTPUT_FILES, check_output_folder, write_outputs
+from planner.export.folder import clean_stale
 from planner.io.scenario import load_scenario, with_options
 from planner.planning import plan
 from planner.problem import SCHEMES
@@ -38,14 +41,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="output samples per second (replaces the scenario's)")
 
 
+# the options that only one method uses
+_METHOD_OPTIONS = (("intervals", "--intervals", "collocation"),
+                   ("scheme", "--scheme", "collocation"),
+                   ("gridpoints", "--gridpoints", "retime"))
+
+
 def run(args: argparse.Namespace) -> int:
     problem = load_scenario(args.scenario)
+    for attr, flag, method in _METHOD_OPTIONS:
+        if getattr(args, attr) is not None and problem.method != method:
+            raise InputError(f"applies to method {method} only; {args.scenario} uses method "
+                             f"{problem.method}", key=flag)
     problem = with_options(problem, intervals=args.intervals, scheme=args.scheme,
                            gridpoints=args.gridpoints, rate=args.rate)
     out_dir = Path(args.out) if args.out else Path("out") / problem.name
-    check_output_folder(out_dir)
+    clean_stale(check_output_folder(out_dir), OUTPUT_FILES)  # what killed runs left
 
     progress = Progress(quiet=args.quiet)
+    from planner.collocation.nlp import compiled
+
+    compiled.COMPILE_LISTENERS.append(progress.note)
     try:
         result = plan(problem, progress=progress)
     except InputError as exc:
@@ -53,6 +69,7 @@ def run(args: argparse.Namespace) -> int:
             exc.file = problem.source or args.scenario
         raise
     finally:
+        compiled.COMPILE_LISTENERS.remove(progress.note)
         progress.finish()
     if not result.success:
         if getattr(args, "debug", False) and result.log:

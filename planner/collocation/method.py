@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.check import MARGIN, Check, check_and_resolve
+from planner.collocation import ik
 from planner.collocation.bounds import (
     NumericNLP,
     PointFactors,
@@ -234,9 +235,11 @@ class CollocationSolve:
         problem, att = self.problem, self.attempts[-1]
         scheme = self.built.kernels.scheme
         iterations = sum(a.iterations for a in self.attempts)
+        # what CasADi printed while making the guess goes into the log, not the terminal
+        log = "\n".join([*filter(None, [ik.take_messages()]), *(a.log for a in self.attempts)])
         common = dict(problem=problem, method="collocation", iterations=iterations,
                       build_time=self.build_time, solve_time=solve_time, scheme=scheme.name,
-                      intervals=self.built.layout.N, log="\n".join(a.log for a in self.attempts),
+                      intervals=self.built.layout.N, log=log,
                       notes=self.notes, solver_status=att.status)
         if not att.success:
             last = to_trajectory(problem.robot, scheme, att.solution)

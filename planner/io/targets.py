@@ -21,6 +21,8 @@ from planner.robot import Robot
 JOINT_KEYS = ("positions", "velocities")
 TOOL_KEYS = ("tool_position", "tool_axis")
 MAX_TOOL_DISTANCE = 1e3  # [m]: anything farther is a typo, not a target
+# retime waypoints: 2000 take about 17 s and 1.2 GB to retime on Chula 2
+MAX_WAYPOINTS = 1000
 
 
 def read_target(r: Reader, robot: Robot, limits: Limits, *, joint_only: bool = False,
@@ -47,7 +49,7 @@ def read_target(r: Reader, robot: Robot, limits: Limits, *, joint_only: bool = F
         r.error("give either joint positions (positions, velocities) or a tool target "
                 "(tool_position, tool_axis), not both", key)
     if has_tool:
-        return _read_tool(r)
+        return _fitting(r, _read_tool(r), robot)
     if not has_joint:
         what = "'positions'" if joint_only else "'positions' or 'tool_position'"
         r.error(f"needs {what}")
@@ -57,7 +59,12 @@ def read_target(r: Reader, robot: Robot, limits: Limits, *, joint_only: bool = F
     if r.has("velocities"):
         qd = joint_vector(r, "velocities", r.raw("velocities"), robot)
         _check_velocities(r, qd, robot, limits)
-    del via  # the meaning of None differs, the reading does not
+        from planner.feasibility import leaves_range
+
+        label = "start" if joint_only else "via point" if via else "goal"
+        outward = leaves_range(q, qd, robot, limits, label)
+        if outward:
+            _raise_at(r, "velocities", r.data["velocities"], outward[0], outward[1])
     return JointTarget(positions=q, velocities=qd)
 
 
@@ -77,13 +84,28 @@ def _read_tool(r: Reader) -> ToolTarget:
     return ToolTarget(position=position, axis=axis)
 
 
+def _fitting(r: Reader, target: ToolTarget, robot: Robot) -> ToolTarget:
+    """``target`` when the arm has joints enough for what it constrains (a position 3
+    coordinates, an axis 2 more); else an InputError that says which part to drop."""
+    n = robot.n
+    if n < 3:
+        r.error(f"a tool position constrains 3 coordinates, but {robot.name} has {n} "
+                "joints: give joint positions instead", "tool_position")
+    if target.axis is not None and n < 5:
+        r.error(f"a tool position and axis constrain 5 coordinates, but {robot.name} has "
+                f"{n} joints: drop tool_axis (a position alone constrains 3)", "tool_axis")
+    return target
+
+
 def check_in_range(r: Reader, key: str, q: np.ndarray, robot: Robot, limits: Limits,
                    value: Any = None, keypath: str | None = None) -> None:
     """Raise an InputError at the offending entry when ``q`` (shape (n,)) leaves the joint
-    ranges (:func:`planner.limits.position_violation` says which and why)."""
+    ranges (:func:`planner.limits.position_violation` says which and why); entries past a
+    bound by no more than its rounding tolerance are clipped onto the range (in place)."""
     outside = position_violation(q, robot.model, limits)
     if outside:
         _raise_at(r, key, r.data[key] if value is None else value, *outside, keypath)
+    np.clip(q, limits.lower, limits.upper, out=q)
 
 
 def _check_velocities(r: Reader, qd: np.ndarray, robot: Robot, limits: Limits) -> None:
@@ -132,6 +154,9 @@ def joint_vector(r: Reader, key: str, value: Any, robot: Robot,
 def read_path(root: Reader, robot: Robot, limits: Limits) -> tuple[np.ndarray, ...]:
     """The retime waypoints under ``path``: a list of position lists, each shape (n,)."""
     seq = root.data["path"]
+    if isinstance(seq, list) and len(seq) > MAX_WAYPOINTS:
+        _raise_at(root, "path", seq, None, f"has {len(seq)} waypoints; at most {MAX_WAYPOINTS} "
+                  "are accepted (retiming time and memory grow with their number)")
     points = []
     for i, item in enumerate(root.items("path")):
         keypath = f"{root.keypath('path')}[{i}]"

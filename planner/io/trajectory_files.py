@@ -26,11 +26,11 @@ import numpy as np
 
 from planner.errors import InputError
 from planner.limits import Limits
+from planner.problem import MAX_ROWS
 from planner.trajectory import Samples
 
 CSV_PREFIXES = ("pos", "vel", "acc", "effort")
 JSON_FIELDS = ("positions", "velocities", "accelerations", "effort")
-MAX_ROWS = 2_000_000  # samples per file: beyond this the files are too large to be useful
 
 
 def rows_problem(duration: float, rate: float) -> str | None:

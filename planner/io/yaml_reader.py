@@ -16,11 +16,17 @@ from typing import Any
 
 from ruamel.yaml import YAML
 from ruamel.yaml.comments import CommentedMap, CommentedSeq
+from ruamel.yaml.composer import Composer
 from ruamel.yaml.error import MarkedYAMLError, YAMLError
+from ruamel.yaml.nodes import SequenceNode
 
 from planner.errors import InputError
-from planner.options import choice_problem, fields_with_spec, kind_of, range_problem
+from planner.options import choice_problem, exact, fields_with_spec, kind_of, range_problem
 
+# Entries in one list, checked while the file is parsed (before anything is converted):
+# no scenario or model needs more, and a huge list would take minutes to read
+MAX_LIST_LENGTH = 10_000
+MAX_FILE_BYTES = 16 * 2**20  # a scenario of 1000 waypoints is about 50 kB
 _OPENED_RE = re.compile(r"^while (?:parsing|constructing|scanning) an? (.+)$")
 _MAX_MAGNITUDE = 1e12  # larger numbers are typing mistakes, and would spoil the numerics
 _PI_RE = re.compile(
@@ -42,14 +48,22 @@ def load_yaml(path: str | Path) -> Any:
         raise InputError("file not found", file=str(path))
     if path.is_dir():
         raise InputError("is a folder, not a file", file=str(path))
+    size = path.stat().st_size
+    if size > MAX_FILE_BYTES:
+        raise InputError(f"is {size / 2**20:.1f} MiB; at most {MAX_FILE_BYTES // 2**20} MiB is "
+                         "read", file=str(path))
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"cannot be read ({exc})", file=str(path)) from None
     yaml = YAML(typ="rt")
     yaml.allow_duplicate_keys = False
+    yaml.Composer = _CappedComposer
     try:
         data = yaml.load(text)
+    except _ListTooLong as exc:
+        raise InputError(f"a list has more than {MAX_LIST_LENGTH} entries, the most accepted",
+                         file=str(path), line=exc.line, column=exc.column) from None
     except MarkedYAMLError as exc:
         raise _yaml_error(exc, str(path)) from None
     except RecursionError:
@@ -59,6 +73,23 @@ def load_yaml(path: str | Path) -> Any:
     if data is None:
         raise InputError("the file is empty", file=str(path))
     return data
+
+
+class _ListTooLong(Exception):
+    def __init__(self, mark: Any) -> None:
+        super().__init__()
+        self.line = mark.line + 1 if mark is not None else None
+        self.column = mark.column + 1 if mark is not None else None
+
+
+class _CappedComposer(Composer):
+    """ruamel's composer that stops at the first list longer than MAX_LIST_LENGTH."""
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        if isinstance(parent, SequenceNode) and isinstance(index, int) \
+                and index >= MAX_LIST_LENGTH:
+            raise _ListTooLong(parent.start_mark)
+        return super().compose_node(parent, index)
 
 
 def _yaml_error(exc: MarkedYAMLError, file: str) -> InputError:

@@ -37,6 +37,16 @@ _FORMAT = "2"  # raise when the layout of the generated library changes
 _SOURCES = (dynamics, model_module, blocks, kernels, base, trapezoidal, hermite_simpson, scaling)
 
 
+# Called with a sentence when a compilation starts and with '' when it ends (a progress
+# display registers itself here; the first plan on a new model compiles for seconds).
+COMPILE_LISTENERS: list = []
+
+
+def _tell(text: str) -> None:
+    for listener in list(COMPILE_LISTENERS):
+        listener(text)
+
+
 def cache_dir() -> Path:
     """The folder of the compiled libraries."""
     env = os.environ.get("PLANNER_CACHE_DIR")
@@ -66,11 +76,14 @@ def library(model: RobotModel, scheme: str) -> tuple[Path | None, str]:
     target = cache_dir() / f"plc_{_digest(model, scheme)}.so"
     if target.exists():
         return target, f"kernels loaded from the kernel cache ({target.name})"
+    _tell(f"compiling the kernels of {model.name} ({scheme}), once per model")
     try:
         _compile(model, scheme, target)
     except (OSError, subprocess.SubprocessError) as exc:
         why = exc if isinstance(exc, OSError) else "the C compiler failed or timed out"
         return None, f"kernels evaluated by CasADi's virtual machine (compiling failed: {why})"
+    finally:
+        _tell("")
     return target, f"kernels compiled into the kernel cache as {target.name}"
 
 
