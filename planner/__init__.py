@@ -24,6 +24,7 @@ from planner.problem import (
 from planner.result import PlanResult
 from planner.robot import Robot, load_robot
 from planner.scenario import load_scenario
+from planner.sweeps import SweepResult, read_sweep, sweep
 from planner.trajectory import LimitUsage, Samples, Trajectory
 
 __version__ = "0.1.0"
@@ -46,12 +47,15 @@ __all__ = [
     "Robot",
     "RobotModel",
     "Samples",
+    "SweepResult",
     "ToolTarget",
     "Trajectory",
     "load_model",
     "load_robot",
     "load_scenario",
     "plan",
+    "read_sweep",
     "read_trajectory_json",
+    "sweep",
     "write_outputs",
 ]

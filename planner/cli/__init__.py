@@ -28,6 +28,7 @@ COMMANDS = (
     ("info", "info", "print a model's DH table, limits and inertias"),
     ("view", "view", "write an offline HTML animation of an exported trajectory"),
     ("export-c", "export_c", "write C code of a model's rnea, fk and mass matrix"),
+    ("sweep", "sweep", "plan a scenario over a grid of values and tabulate the results"),
 )
 
 

@@ -1,0 +1,353 @@
+"""Running a sweep on any :class:`concurrent.futures.Executor`: validate every case,
+skip the rows an earlier run left, run the rest, write each row as it comes.
+
+With no executor, the cases run on local worker processes that live for the whole sweep
+(started with ``spawn``, so that a worker receives only pickled data, as it would on
+another machine). A case that kills its worker process is that case's row
+(``worker_lost``): the pool is started again, and the cases that were running beside
+it are run again one at a time until the one that broke it is known.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing
+import os
+import shutil
+import tempfile
+import time
+from collections import Counter, deque
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from planner.errors import InputError, PlannerError
+from planner.sweeps.progress import Counts
+from planner.sweeps.spec import Sweep, plain, read_sweep, validate_cases
+from planner.sweeps.table import (
+    TABLE,
+    columns,
+    format_row,
+    parse_row,
+    previous_rows,
+    write_stamp,
+    write_table,
+)
+from planner.sweeps.worker import CaseOutcome, CaseTask, failed_row, ignore_interrupts, run_case
+
+FIGURE = "sweep.png"
+CASES_DIR = "cases"
+# compile a model's collocation kernels (seconds of the C compiler, once per machine)
+# only when at least this many cases use that model; else CasADi's virtual machine
+COMPILE_MIN_CASES = 4
+
+
+@dataclass
+class SweepResult:
+    """What a sweep run did.
+
+    Attributes:
+        sweep: the sweep.
+        folder: the output folder.
+        table: the path of ``results.csv``.
+        rows: every row of the table, parsed (see :func:`planner.sweeps.table.parse_row`),
+            in case order.
+        ran: the cases this run solved, in the order they finished.
+        resumed: how many rows were kept from an earlier run.
+        elapsed: wall time of this run [s] (validation included).
+        figure: the path of ``sweep.png``, or None when it was not drawn.
+    """
+
+    sweep: Sweep
+    folder: Path
+    table: Path
+    rows: list[dict[str, Any]]
+    ran: list[int] = field(default_factory=list)
+    resumed: int = 0
+    elapsed: float = 0.0
+    figure: Path | None = None
+
+    @property
+    def failed(self) -> int:
+        return sum(1 for r in self.rows if not r["success"])
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C stopped the sweep; the table holds every row finished before it.
+
+    Attributes:
+        counts: where the sweep stood.
+        table: the path of ``results.csv``.
+    """
+
+    def __init__(self, counts: Counts, table: Path) -> None:
+        super().__init__(f"{counts.done} of {counts.total} cases done")
+        self.counts = counts
+        self.table = table
+
+
+def sweep(spec: str | os.PathLike | Sweep, out: str | os.PathLike | None = None, *,
+          executor: cf.Executor | None = None, workers: int | None = None,
+          in_flight: int | None = None, keep: bool = False,
+          overrides: Mapping[str, Any] | None = None, cases: Iterable[int] | None = None,
+          progress: Callable[[Counts], None] | None = None, figure: bool = True,
+          task: Callable[[CaseTask], CaseOutcome] = run_case) -> SweepResult:
+    """Plan every case of a sweep and write its table (and picture) into ``out``.
+
+    Args:
+        spec: a sweep file, or a :class:`~planner.sweeps.spec.Sweep` already read.
+        out: the output folder (default ``out/<sweep name>/``). Rows of an earlier run
+            of the same sweep there are kept, and only the missing cases run.
+        executor: where the cases run: any :class:`concurrent.futures.Executor` whose
+            workers can import ``planner`` (a process pool, a Dask ``Client``'s
+            ``get_executor()``). Default: ``workers`` local processes.
+        workers: local worker processes when no executor is given (default: the CPUs
+            this process may use).
+        in_flight: cases submitted at a time (default: ``workers``, or the executor's
+            worker count where it can be told, else the CPU count).
+        keep: also write each case's trajectory files under ``out/cases/<case>/``.
+        overrides: dotted scenario keys set in every case, for example
+            ``{"collocation.intervals": 20}`` (only with a sweep file).
+        cases: run only these case numbers (default: all).
+        progress: called with a :class:`~planner.sweeps.progress.Counts` when cases
+            finish (for example a :class:`~planner.sweeps.progress.SweepProgress`).
+        figure: draw ``sweep.png`` at the end.
+        task: what a worker runs on each case (default
+            :func:`planner.sweeps.worker.run_case`; a replacement must be picklable).
+
+    Returns:
+        The :class:`SweepResult`; cases that failed are rows too (``success`` false).
+
+    Raises:
+        InputError: the sweep file or a case's scenario is wrong (nothing has run), or
+            ``out`` holds the table of another sweep.
+        SweepInterrupted: Ctrl-C; the rows finished so far are in the table.
+        PlannerError: a given executor stopped working (the rows so far are kept).
+    """
+    started = time.monotonic()
+    sw = spec if isinstance(spec, Sweep) else read_sweep(spec, overrides)
+    all_cases = sw.cases()
+    problems = validate_cases(sw, all_cases)
+    selected = _selection(cases, len(all_cases))
+
+    from planner.export import check_output_folder
+
+    folder = check_output_folder(out if out is not None else Path("out") / sw.name)
+    folder.mkdir(parents=True, exist_ok=True)
+    header = columns(sw.keys)
+    values = {c.index: c.value_texts() for c in all_cases}
+    fingerprint = sw.fingerprint(*(p.robot.model.file_hash for p in problems))
+    rows = previous_rows(folder, header, fingerprint, values)
+    resumed = len([i for i in selected if i in rows])
+    write_stamp(folder, fingerprint, str(sw.path))
+    table = write_table(folder, header, rows)
+
+    todo = _ordered([i for i in selected if i not in rows], problems)
+    models: dict[str, bytes] = {}
+    sharing = Counter(problems[i].robot.model for i in todo)
+
+    def make_task(i: int) -> CaseTask:
+        case = all_cases[i]
+        source = problems[i].robot.model.source
+        if source not in models:
+            models[source] = Path(source).read_bytes()
+        return CaseTask(index=i, data=plain(case.data), scenario=str(sw.scenario),
+                        model_ref=str(case.data["robot"]), model_text=models[source],
+                        keep=keep,
+                        compile=sharing[problems[i].robot.model] >= COMPILE_MIN_CASES)
+
+    def finished(outcome: CaseOutcome) -> None:
+        rows[outcome.index] = format_row(outcome.index, values[outcome.index], outcome.row)
+        ran.append(outcome.index)
+        if outcome.files:
+            _keep_files(folder, outcome.index, outcome.files)
+
+    ran: list[int] = []
+
+    def counts() -> Counts:
+        failed = sum(1 for i in selected if i in rows and rows[i][1 + len(sw.keys)] != "true")
+        return Counts(total=len(selected), done=len([i for i in selected if i in rows]),
+                      failed=failed, resumed=resumed, elapsed=time.monotonic() - started)
+
+    def report(changed: bool = True) -> None:
+        if changed:
+            write_table(folder, header, rows)
+        if progress is not None:
+            progress(counts())
+
+    if progress is not None:
+        progress(counts())
+    try:
+        if todo:
+            _run(todo, make_task, finished, report, executor=executor, workers=workers,
+                 in_flight=in_flight, task=task)
+    except KeyboardInterrupt:
+        write_table(folder, header, rows)
+        raise SweepInterrupted(counts(), table) from None
+    write_table(folder, header, rows)
+
+    parsed = [parse_row(header, rows[i]) for i in sorted(rows)]
+    result = SweepResult(sweep=sw, folder=folder, table=table, rows=parsed, ran=ran,
+                         resumed=resumed)
+    if figure and parsed:
+        from planner.sweeps.figure import write_figure
+
+        result.figure = write_figure(sw, parsed, folder / FIGURE)
+    result.elapsed = time.monotonic() - started
+    return result
+
+
+# -- running -------------------------------------------------------------------------
+
+def _run(todo: list[int], make_task, finished, report, *, executor, workers, in_flight,
+         task) -> None:
+    own = executor is None
+    if own:
+        workers = workers or default_workers()
+        if workers < 1:
+            raise InputError(f"must be at least 1, got {workers}", key="--workers")
+        in_flight = workers
+        executor = _local_pool(workers)
+    elif in_flight is None:
+        in_flight = getattr(executor, "_max_workers", None) or default_workers()
+    queue = deque(todo)
+    suspects: deque[int] = deque()  # cases running when a pool broke, to rerun alone
+    running: dict[cf.Future, int] = {}
+    alone: int | None = None  # the suspect now running by itself
+    try:
+        while queue or suspects or running:
+            if suspects and not running:
+                alone = suspects.popleft()
+                running[executor.submit(task, make_task(alone))] = alone
+            while not suspects and alone is None and queue and len(running) < in_flight:
+                i = queue.popleft()
+                running[executor.submit(task, make_task(i))] = i
+            done, _ = cf.wait(running, timeout=1.0, return_when=cf.FIRST_COMPLETED)
+            broken = []
+            for fut in done:
+                i = running.pop(fut)
+                try:
+                    finished(fut.result())
+                except cf.BrokenExecutor as exc:
+                    if not own:
+                        raise PlannerError(f"the executor stopped working ({exc}); the rows "
+                                           "done so far are kept: run again to resume") from None
+                    broken.append(i)
+                except cf.CancelledError:
+                    raise PlannerError(f"case {i} was cancelled by the executor; the rows "
+                                       "done so far are kept: run again to resume") from None
+                except Exception as exc:  # the worker, not the case, failed
+                    finished(_lost(i, exc))
+            if broken:
+                everyone = broken + list(running.values())
+                running.clear()
+                _shutdown(executor, kill=True)
+                executor = _local_pool(workers)
+                if len(everyone) == 1:
+                    finished(_lost(everyone[0], None))  # it ran alone: it broke the pool
+                else:
+                    suspects.extend(sorted(everyone))
+                done = True
+            if alone is not None and alone not in running.values():
+                alone = None
+            report(bool(done))
+    except BaseException:
+        for fut in running:
+            fut.cancel()
+        if own:
+            _shutdown(executor, kill=True)
+        raise
+    if own:
+        executor.shutdown(wait=True)
+
+
+def _lost(i: int, exc: BaseException | None) -> CaseOutcome:
+    if exc is None:
+        return CaseOutcome(i, failed_row("worker_lost", "the worker process running this "
+                                         "case died"))
+    name = type(exc).__name__
+    status = "worker_lost" if name in ("KilledWorker", "BrokenProcessPool") else "error"
+    return CaseOutcome(i, failed_row(status, f"{name}: {exc}"))
+
+
+def _local_pool(workers: int) -> cf.ProcessPoolExecutor:
+    return cf.ProcessPoolExecutor(max_workers=workers,
+                                  mp_context=multiprocessing.get_context("spawn"),
+                                  initializer=ignore_interrupts)
+
+
+def _shutdown(pool: cf.Executor, kill: bool = False) -> None:
+    """Stop a local pool; with ``kill``, end its workers now (Ctrl-C)."""
+    processes = list(getattr(pool, "_processes", {}) or {}) if kill else []
+    procs = [pool._processes[p] for p in processes] if processes else []
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in procs:
+        if proc.is_alive():
+            proc.terminate()
+    for proc in procs:
+        proc.join(timeout=5)
+
+
+def default_workers() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def _selection(cases: Iterable[int] | None, total: int) -> list[int]:
+    if cases is None:
+        return list(range(total))
+    chosen = sorted(set(int(i) for i in cases))
+    bad = [i for i in chosen if not 0 <= i < total]
+    if bad:
+        raise InputError(f"there is no case {bad[0]}: the sweep has cases 0 to {total - 1}",
+                         key="cases")
+    return chosen
+
+
+def _ordered(todo: list[int], problems) -> list[int]:
+    """``todo`` grouped by the NLP structure of each case, the groups in order of first
+    appearance and the combinations' order inside each: consecutive cases then share a
+    built NLP, and neighbouring values follow each other."""
+    first: dict[Any, int] = {}
+    keys = {}
+    for i in todo:
+        key = _structure_key(problems[i])
+        first.setdefault(key, len(first))
+        keys[i] = first[key]
+    return sorted(todo, key=lambda i: (keys[i], i))
+
+
+def _structure_key(problem) -> Any:
+    if problem.method != "collocation":
+        return ("retime", id(problem))
+    try:
+        from planner.collocation import structure_of
+
+        return structure_of(problem)
+    except Exception:  # ordering is only an optimisation
+        return ("unknown", id(problem))
+
+
+def _keep_files(folder: Path, index: int, files: dict[str, bytes]) -> None:
+    """Write one case's files into ``folder/cases/<index>/``, all or nothing."""
+    root = folder / CASES_DIR
+    root.mkdir(exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=f".{index}.", dir=root))
+    try:
+        for name, content in files.items():
+            (stage / Path(name).name).write_bytes(content)
+        target = root / str(index)
+        if target.exists():
+            shutil.rmtree(target)
+        os.replace(stage, target)
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise
+
+
+__all__ = ["CASES_DIR", "FIGURE", "TABLE", "SweepInterrupted", "SweepResult",
+           "default_workers", "sweep"]
+
