@@ -98,7 +98,7 @@ def _map(fig, ax, points, duration, ok) -> None:
     heights = np.unique(np.round(z, 6))
     if len(heights) == 1:
         ax.text(0.01, 0.01, f"z = {heights[0]:g} m", transform=ax.transAxes)
-    ax.legend(loc="upper right", fontsize=8)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize=8)
 
 
 def _spacing(x, y) -> float:

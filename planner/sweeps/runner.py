@@ -215,14 +215,20 @@ def _run(todo: list[int], make_task, finished, report, *, executor, workers, in_
     suspects: deque[int] = deque()  # cases running when a pool broke, to rerun alone
     running: dict[cf.Future, int] = {}
     alone: int | None = None  # the suspect now running by itself
+
+    def submit(i: int) -> None:
+        nonlocal executor
+        if executor is None:  # a local pool, started again after a lost worker
+            executor = _local_pool(workers)
+        running[executor.submit(task, make_task(i))] = i
+
     try:
         while queue or suspects or running:
             if suspects and not running:
                 alone = suspects.popleft()
-                running[executor.submit(task, make_task(alone))] = alone
+                submit(alone)
             while not suspects and alone is None and queue and len(running) < in_flight:
-                i = queue.popleft()
-                running[executor.submit(task, make_task(i))] = i
+                submit(queue.popleft())
             done, _ = cf.wait(running, timeout=1.0, return_when=cf.FIRST_COMPLETED)
             broken = []
             for fut in done:
@@ -243,7 +249,7 @@ def _run(todo: list[int], make_task, finished, report, *, executor, workers, in_
                 everyone = broken + list(running.values())
                 running.clear()
                 _shutdown(executor, kill=True)
-                executor = _local_pool(workers)
+                executor = None
                 if len(everyone) == 1:
                     finished(_lost(everyone[0], None))  # it ran alone: it broke the pool
                 else:
@@ -255,10 +261,10 @@ def _run(todo: list[int], make_task, finished, report, *, executor, workers, in_
     except BaseException:
         for fut in running:
             fut.cancel()
-        if own:
+        if own and executor is not None:
             _shutdown(executor, kill=True)
         raise
-    if own:
+    if own and executor is not None:
         executor.shutdown(wait=True)
 
 
