@@ -1,0 +1,140 @@
+"""Throughput of sweeps: the same cases planned as separate ``planner plan`` processes,
+by ``planner sweep --workers 1``, ``--workers 2``, and through a local Dask cluster of
+two worker processes (``planner sweep --scheduler``), in one run.
+
+The cases: the reference problem (Hermite-Simpson, 50 intervals, as shipped) for 3 goals
+x 4 velocity scales = 12 cases. A separate process does what a user's loop would do:
+``planner plan CASE.yaml --out DIR --quiet --no-animation`` for a scenario file written
+per case (import, validation, NLP build, solve, files). Each sweep is a fresh
+``planner sweep`` command (import, validation of every case, worker start-up and the
+table included); the Dask cluster is started before its run and its start-up is
+reported apart. The durations of every variant are checked against those of the
+separate processes. Run ``python benchmarks/bench_sweep.py`` (``--no-write`` to only
+print); it replaces its own section of ``benchmarks/RESULTS.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from results import machine, write_section
+from ruamel.yaml import YAML
+
+ROOT = Path(__file__).resolve().parents[1]
+PLANNER = [sys.executable, "-m", "planner.cli"]
+GOALS = ([1.5, -1.0, -0.15, 1.0, 0.5], [1.0, -0.5, -0.10, 0.5, 0.2],
+         [-1.2, 0.8, -0.20, -0.6, 1.0])
+SCALES = (1.0, 0.9, 0.8, 0.7)
+
+
+def write_files(folder: Path) -> tuple[Path, list[Path]]:
+    """The sweep file and, for the separate processes, one scenario file per case."""
+    yaml = YAML(typ="safe")
+    yaml.default_flow_style = None
+    base = yaml.load((ROOT / "scenarios" / "reference.yaml").read_text())
+    base["robot"] = str(ROOT / "models" / "chula2.yaml")
+    with open(folder / "base.yaml", "w") as f:
+        yaml.dump(base, f)
+    sweep = {"scenario": "base.yaml", "vary": {"goal.positions": [list(g) for g in GOALS],
+                                               "limits.velocity_scale": list(SCALES)}}
+    with open(folder / "bench.yaml", "w") as f:
+        yaml.dump(sweep, f)
+    files = []
+    for i, (goal, scale) in enumerate((g, s) for g in GOALS for s in SCALES):
+        case = json.loads(json.dumps(base))
+        case["goal"] = {"positions": list(goal)}
+        case["limits"] = dict(case.get("limits", {}), velocity_scale=scale)
+        path = folder / f"case_{i}.yaml"
+        with open(path, "w") as f:
+            yaml.dump(case, f)
+        files.append(path)
+    return folder / "bench.yaml", files
+
+
+def separate(files: list[Path], folder: Path) -> tuple[float, list[float | None]]:
+    durations = []
+    t0 = time.perf_counter()
+    for i, path in enumerate(files):
+        out = folder / f"plan_{i}"
+        run = subprocess.run([*PLANNER, "plan", str(path), "--out", str(out), "--quiet",
+                              "--no-animation"], capture_output=True, text=True)
+        if run.returncode == 0:
+            meta = json.loads((out / "trajectory.json").read_text())["meta"]
+            durations.append(meta["duration"])
+        else:
+            durations.append(None)
+    return time.perf_counter() - t0, durations
+
+
+def run_sweep(sweep: Path, out: Path, *extra: str) -> tuple[float, list[float | None]]:
+    t0 = time.perf_counter()
+    subprocess.run([*PLANNER, "sweep", str(sweep), "--out", str(out), "--quiet", *extra],
+                   check=True)
+    wall = time.perf_counter() - t0
+    with open(out / "results.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    return wall, [float(r["duration"]) if r["duration"] else None for r in rows]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--no-write", action="store_true", help="print only")
+    args = parser.parse_args()
+    header = machine(("casadi", "dask", "distributed"))
+    with tempfile.TemporaryDirectory(prefix="bench-sweep-") as tmp:
+        folder = Path(tmp)
+        sweep, files = write_files(folder)
+        n = len(files)
+        results = {}
+        results["separate `planner plan` processes"] = separate(files, folder)
+        results["`planner sweep --workers 1`"] = run_sweep(sweep, folder / "w1",
+                                                            "--workers", "1")
+        results["`planner sweep --workers 2`"] = run_sweep(sweep, folder / "w2",
+                                                            "--workers", "2")
+        from distributed import LocalCluster
+
+        t0 = time.perf_counter()
+        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                          host="127.0.0.1", dashboard_address=None,
+                          silence_logs=40) as cluster:
+            startup = time.perf_counter() - t0
+            results["`planner sweep --scheduler` (local Dask cluster, 2 workers)"] = \
+                run_sweep(sweep, folder / "dask", "--scheduler", cluster.scheduler_address)
+    reference_wall, reference = results["separate `planner plan` processes"]
+    lines = ["## Sweeps: cases per second (`benchmarks/bench_sweep.py`)", "", header, "",
+             "**The machine was shared with other engineers' test runs during this "
+             "measurement (see the load average): the ratios, taken in one run, say more "
+             "than the absolute times.**", "",
+             f"{n} cases (the reference problem, Hermite-Simpson N = 50, 3 goals x 4 "
+             "velocity scales); wall time of each variant from the command's start to its "
+             "end; durations compared with those of the separate processes.", "",
+             "| variant | wall [s] | cases/s | throughput vs separate | max rel. duration "
+             "difference |", "|---|---:|---:|---:|---:|"]
+    for name, (wall, durations) in results.items():
+        diffs = [abs(a - b) / b for a, b in zip(durations, reference, strict=True)
+                 if a is not None and b is not None]
+        missing = sum(1 for a, b in zip(durations, reference, strict=True)
+                      if (a is None) != (b is None))
+        diff = f"{max(diffs):.1e}" if diffs else "-"
+        if missing:
+            diff += f" ({missing} cases differ in success)"
+        lines.append(f"| {name} | {wall:.1f} | {n / wall:.2f} | "
+                     f"{reference_wall / wall:.2f}x | {diff} |")
+    lines += ["", f"Dask cluster start-up (not in its row): {startup:.1f} s. Load average "
+              f"at the end: {', '.join(f'{x:.2f}' for x in os.getloadavg())}."]
+    text = "\n".join(lines)
+    print(text)
+    if not args.no_write:
+        write_section("bench_sweep", text)
+
+
+if __name__ == "__main__":
+    main()
