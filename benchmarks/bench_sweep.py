@@ -130,6 +130,10 @@ def main() -> None:
                      f"{reference_wall / wall:.2f}x | {diff} |")
     lines += ["", f"Dask cluster start-up (not in its row): {startup:.1f} s. Load average "
               f"at the end: {', '.join(f'{x:.2f}' for x in os.getloadavg())}."]
+    if os.getloadavg()[0] > (os.cpu_count() or 1):
+        lines += ["", "The load average was above the number of cores: a second worker "
+                  "found no idle core, so this run cannot show how a sweep scales with "
+                  "workers; it adds a second worker's start-up (import, NLP build) instead."]
     text = "\n".join(lines)
     print(text)
     if not args.no_write:

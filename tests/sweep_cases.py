@@ -72,3 +72,18 @@ def crash_on_case_one(task: CaseTask):
     if task.index == 1:
         os._exit(13)
     return run_case(task)
+
+
+def report_reuse(task: CaseTask):
+    """A worker task that plans the case and says, in its row's message, which process
+    planned it and whether that process had already built the case's NLP."""
+    from planner.collocation import structure_of
+    from planner.collocation.transcription import cached
+    from planner.sweeps.spec import validate_scenario
+    from planner.sweeps.worker import model_file
+
+    data = dict(task.data, robot=model_file(task.scenario, task.model_ref, task.model_text))
+    built_before = cached(structure_of(validate_scenario(data, Path(task.scenario))))
+    outcome = run_case(task)
+    outcome.row["message"] = f"pid={os.getpid()} built_before={built_before}"
+    return outcome

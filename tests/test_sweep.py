@@ -29,6 +29,7 @@ from sweep_cases import (
     ROOT,
     crash_on_case_one,
     reference,
+    report_reuse,
     write_base,
     write_sweep,
 )
@@ -185,6 +186,22 @@ def test_a_lost_worker_is_that_cases_row(tmp_path):
     assert [(r["success"], r["status"]) for r in rows] == [
         ("true", "Solve_Succeeded"), ("false", "worker_lost"), ("true", "Solve_Succeeded")]
     assert "died" in rows[1]["message"]
+
+
+def test_a_worker_lives_for_the_sweep_and_reuses_its_nlp(tmp_path):
+    write_base(tmp_path)
+    path = write_sweep(tmp_path, {"limits.velocity_scale": [1.0, 0.9, 0.8, 0.7]})
+    result = planner.sweep(path, tmp_path / "out", workers=1, task=report_reuse,
+                           figure=False)
+    _, rows = _rows(result.table)
+    assert all(r["success"] == "true" for r in rows)
+    messages = [r["message"] for r in sorted(rows, key=lambda r: result.ran.index(
+        int(r["case"])))]
+    pids = {m.split()[0] for m in messages}
+    assert len(pids) == 1  # one process planned every case
+    # it built the NLP for the first case and reused it for the others
+    assert [m.split()[1] for m in messages] == ["built_before=False"] + \
+        ["built_before=True"] * 3
 
 
 def test_an_interrupted_sweep_resumes_with_the_missing_cases_only(tmp_path, pool):

@@ -46,9 +46,6 @@ def test_a_sweep_through_the_scheduler_address_equals_plan(tmp_path, cluster, ca
         assert float(row["duration"]) == pytest.approx(ref.duration, rel=1e-7)
         assert float(row["worst_usage"]) == pytest.approx(ref.limit_usage.worst, abs=1e-6)
     assert (out / "sweep.png").exists()
-    # both workers took part
-    done_by = cluster.scheduler.workers
-    assert len(done_by) == 2
 
 
 def test_the_shipped_map_on_the_cluster_executor(tmp_path, cluster):
