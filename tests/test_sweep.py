@@ -188,20 +188,22 @@ def test_a_lost_worker_is_that_cases_row(tmp_path):
     assert "died" in rows[1]["message"]
 
 
-def test_a_worker_lives_for_the_sweep_and_reuses_its_nlp(tmp_path):
-    write_base(tmp_path)
+def test_a_worker_lives_for_the_sweep_and_reuses_its_nlp(tmp_path, pool):
+    # a mesh no other test uses: a structure no worker has built yet
+    write_base(tmp_path, collocation={"scheme": "trapezoidal", "intervals": 11})
     path = write_sweep(tmp_path, {"limits.velocity_scale": [1.0, 0.9, 0.8, 0.7]})
-    result = planner.sweep(path, tmp_path / "out", workers=1, task=report_reuse,
+    result = planner.sweep(path, tmp_path / "out", executor=pool, task=report_reuse,
                            figure=False)
-    _, rows = _rows(result.table)
-    assert all(r["success"] == "true" for r in rows)
-    messages = [r["message"] for r in sorted(rows, key=lambda r: result.ran.index(
-        int(r["case"])))]
-    pids = {m.split()[0] for m in messages}
-    assert len(pids) == 1  # one process planned every case
-    # it built the NLP for the first case and reused it for the others
-    assert [m.split()[1] for m in messages] == ["built_before=False"] + \
-        ["built_before=True"] * 3
+    rows = {int(r["case"]): r for r in _rows(result.table)[1]}
+    assert all(r["success"] == "true" for r in rows.values())
+    by_process: dict[str, list[str]] = {}
+    for i in result.ran:  # a process plans its cases one after the other, in this order
+        pid, built = rows[i]["message"].split()
+        by_process.setdefault(pid, []).append(built)
+    assert len(by_process) <= 2 and max(len(v) for v in by_process.values()) >= 2
+    # each process built the NLP for its first case and reused it for its next ones
+    for built in by_process.values():
+        assert built == ["built_before=False"] + ["built_before=True"] * (len(built) - 1)
 
 
 def test_an_interrupted_sweep_resumes_with_the_missing_cases_only(tmp_path, pool):
