@@ -129,6 +129,15 @@ def test_an_error_of_the_base_scenario_names_it(tmp_path, capsys):
     assert "base.yaml" in err and "collocation.scheme" in err and "case 0" in err
 
 
+def test_a_wrong_option_for_every_case_is_reported(tmp_path, capsys):
+    write_base(tmp_path)
+    path = write_sweep(tmp_path, {"payload.mass": [0.0]})
+    assert main(["sweep", str(path), "--out", str(tmp_path / "o"), "--intervals", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "collocation.intervals: must be an integer from 2" in err
+    assert "(set for every case)" in err
+
+
 # -- running -------------------------------------------------------------------------
 
 def test_results_equal_those_of_plan(tmp_path, pool):

@@ -13,7 +13,6 @@ import sys
 from pathlib import Path
 
 from planner.errors import InputError
-from planner.scenario import SCHEMES
 from planner.sweeps import SweepInterrupted, SweepProgress, read_sweep, sweep
 
 EXIT_INTERRUPTED = 130
@@ -32,8 +31,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="also write each case's trajectory files under DIR/cases/<case>/")
     parser.add_argument("--intervals", type=int, metavar="N",
                         help="collocation mesh intervals of every case (replaces the scenario's)")
-    parser.add_argument("--scheme", choices=SCHEMES,
-                        help="collocation scheme of every case (replaces the scenario's)")
+    parser.add_argument("--scheme", metavar="NAME",
+                        help="collocation scheme of every case, hermite_simpson or "
+                             "trapezoidal (replaces the scenario's)")
     parser.add_argument("--quiet", "-q", action="store_true",
                         help="print nothing but errors")
 
