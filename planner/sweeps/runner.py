@@ -24,7 +24,7 @@ from typing import Any
 
 from planner.errors import InputError, PlannerError
 from planner.sweeps.progress import Counts
-from planner.sweeps.spec import Sweep, plain, read_sweep, validate_cases
+from planner.sweeps.spec import Sweep, case_error, plain, read_sweep, validate_scenario
 from planner.sweeps.table import (
     TABLE,
     columns,
@@ -128,7 +128,7 @@ def sweep(spec: str | os.PathLike | Sweep, out: str | os.PathLike | None = None,
     started = time.monotonic()
     sw = spec if isinstance(spec, Sweep) else read_sweep(spec, overrides)
     all_cases = sw.cases()
-    problems = validate_cases(sw, all_cases)
+    problems = [_Checked.of(p) for p in _validated(sw, all_cases)]
     selected = _selection(cases, len(all_cases))
 
     from planner.export import check_output_folder
@@ -137,7 +137,7 @@ def sweep(spec: str | os.PathLike | Sweep, out: str | os.PathLike | None = None,
     folder.mkdir(parents=True, exist_ok=True)
     header = columns(sw.keys)
     values = {c.index: c.value_texts() for c in all_cases}
-    fingerprint = sw.fingerprint(*(p.robot.model.file_hash for p in problems))
+    fingerprint = sw.fingerprint(*(p.model.file_hash for p in problems))
     rows = previous_rows(folder, header, fingerprint, values)
     resumed = len([i for i in selected if i in rows])
     write_stamp(folder, fingerprint, str(sw.path))
@@ -145,17 +145,17 @@ def sweep(spec: str | os.PathLike | Sweep, out: str | os.PathLike | None = None,
 
     todo = _ordered([i for i in selected if i not in rows], problems)
     models: dict[str, bytes] = {}
-    sharing = Counter(problems[i].robot.model for i in todo)
+    sharing = Counter(problems[i].model for i in todo)
 
     def make_task(i: int) -> CaseTask:
         case = all_cases[i]
-        source = problems[i].robot.model.source
+        source = problems[i].model.source
         if source not in models:
             models[source] = Path(source).read_bytes()
         return CaseTask(index=i, data=plain(case.data), scenario=str(sw.scenario),
                         model_ref=str(case.data["robot"]), model_text=models[source],
                         keep=keep,
-                        compile=sharing[problems[i].robot.model] >= COMPILE_MIN_CASES)
+                        compile=sharing[problems[i].model] >= COMPILE_MIN_CASES)
 
     def finished(outcome: CaseOutcome) -> None:
         rows[outcome.index] = format_row(outcome.index, values[outcome.index], outcome.row)
@@ -196,6 +196,28 @@ def sweep(spec: str | os.PathLike | Sweep, out: str | os.PathLike | None = None,
         result.figure = write_figure(sw, parsed, folder / FIGURE)
     result.elapsed = time.monotonic() - started
     return result
+
+
+@dataclass(frozen=True)
+class _Checked:
+    """What the runner keeps of a validated case (a whole problem, with its robot's
+    functions, takes far more memory than a large sweep can afford)."""
+
+    model: Any
+    structure: Any
+
+    @classmethod
+    def of(cls, problem) -> _Checked:
+        return cls(problem.robot.model, _structure_key(problem))
+
+
+def _validated(sw: Sweep, cases):
+    """Each case read by the scenario reader, in order; the first wrong one raises."""
+    for case in cases:
+        try:
+            yield validate_scenario(case.data, sw.scenario)
+        except InputError as exc:
+            raise case_error(sw, case, exc) from None
 
 
 # -- running -------------------------------------------------------------------------
@@ -320,7 +342,7 @@ def _ordered(todo: list[int], problems) -> list[int]:
     first: dict[Any, int] = {}
     keys = {}
     for i in todo:
-        key = _structure_key(problems[i])
+        key = problems[i].structure
         first.setdefault(key, len(first))
         keys[i] = first[key]
     return sorted(todo, key=lambda i: (keys[i], i))
@@ -328,13 +350,13 @@ def _ordered(todo: list[int], problems) -> list[int]:
 
 def _structure_key(problem) -> Any:
     if problem.method != "collocation":
-        return ("retime", id(problem))
+        return ("retime", problem.robot.model)
     try:
         from planner.collocation import structure_of
 
         return structure_of(problem)
     except Exception:  # ordering is only an optimisation
-        return ("unknown", id(problem))
+        return ("unknown", problem.robot.model)
 
 
 def _keep_files(folder: Path, index: int, files: dict[str, bytes]) -> None:
