@@ -15,6 +15,7 @@ from sweep_cases import GOALS, ROOT, reference, write_base, write_sweep
 
 import planner
 from planner.cli import main
+from planner.sweeps.runner import executor_size
 
 distributed = pytest.importorskip("distributed")
 
@@ -54,8 +55,10 @@ def test_the_shipped_map_on_the_cluster_executor(tmp_path, cluster):
     path = ROOT / "scenarios" / "sweeps" / "cycle_time_map.yaml"
     fast = {"collocation.scheme": "trapezoidal", "collocation.intervals": 12}
     with distributed.Client(cluster.scheduler_address) as client:
-        result = planner.sweep(path, tmp_path / "map", executor=client.get_executor(),
-                               in_flight=2, cases=[3, 17, 24], overrides=fast)
+        executor = client.get_executor()
+        assert executor_size(executor) == 2  # the cluster's worker threads
+        result = planner.sweep(path, tmp_path / "map", executor=executor,
+                               cases=[3, 17, 24], overrides=fast)
     rows = {r["case"]: r for r in result.rows}
     assert sorted(rows) == [3, 17, 24]
     base = ROOT / "scenarios" / "table_reach.yaml"

@@ -54,12 +54,9 @@ def run(args: argparse.Namespace) -> int:
     progress = SweepProgress(quiet=args.quiet)
     client = _connect(args.scheduler) if args.scheduler else None
     try:
-        executor = in_flight = None
-        if client is not None:
-            executor = client.get_executor(pure=False)
-            in_flight = max(1, sum(client.nthreads().values()))
-        result = sweep(spec, out, executor=executor, workers=args.workers,
-                       in_flight=in_flight, keep=args.keep, progress=progress)
+        executor = client.get_executor(pure=False) if client is not None else None
+        result = sweep(spec, out, executor=executor, workers=args.workers, keep=args.keep,
+                       progress=progress)
     except SweepInterrupted as stop:
         progress.finish()
         c = stop.counts

@@ -232,7 +232,7 @@ def _run(todo: list[int], make_task, finished, report, *, executor, workers, in_
         in_flight = workers
         executor = _local_pool(workers)
     elif in_flight is None:
-        in_flight = getattr(executor, "_max_workers", None) or default_workers()
+        in_flight = executor_size(executor)
     queue = deque(todo)
     suspects: deque[int] = deque()  # cases running when a pool broke, to rerun alone
     running: dict[cf.Future, int] = {}
@@ -315,6 +315,19 @@ def _shutdown(pool: cf.Executor, kill: bool = False) -> None:
             proc.terminate()
     for proc in procs:
         proc.join(timeout=5)
+
+
+def executor_size(executor: cf.Executor) -> int:
+    """How many cases ``executor`` can run at once, where it can be told: a process or
+    thread pool's workers, a Dask client executor's worker threads; else the CPU count."""
+    size = getattr(executor, "_max_workers", None)
+    client = getattr(executor, "_client", None)
+    if size is None and client is not None and hasattr(client, "nthreads"):
+        try:
+            size = sum(client.nthreads().values())
+        except Exception:  # an unreachable cluster fails at the first submission anyway
+            size = None
+    return max(1, int(size)) if size else default_workers()
 
 
 def default_workers() -> int:
