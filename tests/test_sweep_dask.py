@@ -11,7 +11,7 @@ import csv
 import json
 
 import pytest
-from sweep_cases import GOALS, ROOT, reference, write_base, write_sweep
+from sweep_cases import GOALS, ROOT, crash_on_case_one, reference, write_base, write_sweep
 
 import planner
 from planner.cli import main
@@ -72,3 +72,23 @@ def test_the_shipped_map_on_the_cluster_executor(tmp_path, cluster):
             assert row["duration"] == pytest.approx(ref.duration, rel=1e-7)
     assert not rows[3]["success"]  # (0.1, 0, 0.12): on the base axis, not reachable
     assert result.figure is not None and result.figure.exists()
+
+
+def test_a_lost_dask_worker_is_that_cases_row(tmp_path):
+    """A case that kills its worker process: the scheduler gives up on it (no retry
+    here) and the case is a ``worker_lost`` row; the nanny restarts the worker and the
+    other cases plan."""
+    import dask
+
+    write_base(tmp_path)
+    path = write_sweep(tmp_path, {"limits.velocity_scale": [1.0, 0.9, 0.8]})
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}), \
+            distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                     host="127.0.0.1", dashboard_address=None,
+                                     silence_logs=50) as one, \
+            distributed.Client(one.scheduler_address) as client:
+        result = planner.sweep(path, tmp_path / "out", executor=client.get_executor(),
+                               task=crash_on_case_one, figure=False)
+    status = {r["case"]: (r["success"], r["status"]) for r in result.rows}
+    assert status == {0: (True, "Solve_Succeeded"), 1: (False, "worker_lost"),
+                      2: (True, "Solve_Succeeded")}
