@@ -170,9 +170,17 @@ def sweep(spec: str | os.PathLike | Sweep, out: str | os.PathLike | None = None,
         return Counts(total=len(selected), done=len([i for i in selected if i in rows]),
                       failed=failed, resumed=resumed, elapsed=time.monotonic() - started)
 
+    written = {"at": 0.0, "cost": 0.0}
+
     def report(changed: bool = True) -> None:
-        if changed:
+        # rewrite the table as cases finish, but spend at most about 5 % of the time on
+        # it (a table of many thousand rows takes a while to write); the last write
+        # always happens below
+        now = time.monotonic()
+        if changed and now - written["at"] >= min(5.0, 20 * written["cost"]):
             write_table(folder, header, rows)
+            written["at"] = time.monotonic()
+            written["cost"] = written["at"] - now
         if progress is not None:
             progress(counts())
 
@@ -238,19 +246,35 @@ def _run(todo: list[int], make_task, finished, report, *, executor, workers, in_
     running: dict[cf.Future, int] = {}
     alone: int | None = None  # the suspect now running by itself
 
-    def submit(i: int) -> None:
-        nonlocal executor
+    broken_pool = False  # a submission found the pool broken before its futures did
+
+    def submit(i: int, again: deque) -> None:
+        nonlocal executor, broken_pool
         if executor is None:  # a local pool, started again after a lost worker
             executor = _local_pool(workers)
-        running[executor.submit(task, make_task(i))] = i
+        try:
+            running[executor.submit(task, make_task(i))] = i
+        except cf.BrokenExecutor as exc:
+            if not own:
+                raise PlannerError(f"the executor stopped working ({exc}); the rows done "
+                                   "so far are kept: run again to resume") from None
+            again.appendleft(i)  # it never ran: submit it again to the next pool
+            broken_pool = True
 
     try:
         while queue or suspects or running:
-            if suspects and not running:
-                alone = suspects.popleft()
-                submit(alone)
-            while not suspects and alone is None and queue and len(running) < in_flight:
-                submit(queue.popleft())
+            if suspects and not running and not broken_pool:
+                alone = suspects[0]
+                submit(suspects.popleft(), suspects)
+                if broken_pool:
+                    alone = None
+            while (not suspects and alone is None and queue and len(running) < in_flight
+                   and not broken_pool):
+                submit(queue.popleft(), queue)
+            if broken_pool and not running:  # nothing left to fail: start a new pool
+                _shutdown(executor, kill=True)
+                executor, broken_pool = None, False
+                continue
             done, _ = cf.wait(running, timeout=1.0, return_when=cf.FIRST_COMPLETED)
             broken = []
             for fut in done:
@@ -271,7 +295,7 @@ def _run(todo: list[int], make_task, finished, report, *, executor, workers, in_
                 everyone = broken + list(running.values())
                 running.clear()
                 _shutdown(executor, kill=True)
-                executor = None
+                executor, broken_pool = None, False
                 if len(everyone) == 1:
                     finished(_lost(everyone[0], None))  # it ran alone: it broke the pool
                 else:
