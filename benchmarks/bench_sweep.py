@@ -103,7 +103,7 @@ def main() -> None:
 
         t0 = time.perf_counter()
         with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                          host="127.0.0.1", dashboard_address=None,
+                          host="127.0.0.1", dashboard_address="127.0.0.1:0",
                           silence_logs=40) as cluster:
             startup = time.perf_counter() - t0
             results["`planner sweep --scheduler` (local Dask cluster, 2 workers)"] = \

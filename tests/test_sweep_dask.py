@@ -23,7 +23,7 @@ distributed = pytest.importorskip("distributed")
 @pytest.fixture(scope="module")
 def cluster():
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None,
+                                  host="127.0.0.1", dashboard_address="127.0.0.1:0",
                                   silence_logs=40) as c:
         yield c
 
@@ -84,7 +84,7 @@ def test_a_lost_dask_worker_is_that_cases_row(tmp_path):
     path = write_sweep(tmp_path, {"limits.velocity_scale": [1.0, 0.9, 0.8]})
     with dask.config.set({"distributed.scheduler.allowed-failures": 0}), \
             distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
-                                     host="127.0.0.1", dashboard_address=None,
+                                     host="127.0.0.1", dashboard_address="127.0.0.1:0",
                                      silence_logs=50) as one, \
             distributed.Client(one.scheduler_address) as client:
         result = planner.sweep(path, tmp_path / "out", executor=client.get_executor(),

@@ -52,11 +52,15 @@ def run(args: argparse.Namespace) -> int:
     spec = read_sweep(args.sweep, overrides)
     out = Path(args.out) if args.out else Path("out") / spec.name
     progress = SweepProgress(quiet=args.quiet)
-    client = _connect(args.scheduler) if args.scheduler else None
+    clients = []
+
+    def cluster_executor():
+        clients.append(_connect(args.scheduler))  # after the cases are validated
+        return clients[-1].get_executor(pure=False)
+
     try:
-        executor = client.get_executor(pure=False) if client is not None else None
-        result = sweep(spec, out, executor=executor, workers=args.workers, keep=args.keep,
-                       progress=progress)
+        result = sweep(spec, out, executor=cluster_executor if args.scheduler else None,
+                       workers=args.workers, keep=args.keep, progress=progress)
     except SweepInterrupted as stop:
         progress.finish()
         c = stop.counts
@@ -65,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_INTERRUPTED
     finally:
         progress.finish()
-        if client is not None:
+        for client in clients:
             client.close()
     if not args.quiet:
         failed = result.failed

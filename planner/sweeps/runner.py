@@ -88,7 +88,8 @@ class SweepInterrupted(KeyboardInterrupt):
 
 
 def sweep(spec: str | os.PathLike | Sweep, out: str | os.PathLike | None = None, *,
-          executor: cf.Executor | None = None, workers: int | None = None,
+          executor: cf.Executor | Callable[[], cf.Executor] | None = None,
+          workers: int | None = None,
           in_flight: int | None = None, keep: bool = False,
           overrides: Mapping[str, Any] | None = None, cases: Iterable[int] | None = None,
           progress: Callable[[Counts], None] | None = None, figure: bool = True,
@@ -101,7 +102,9 @@ def sweep(spec: str | os.PathLike | Sweep, out: str | os.PathLike | None = None,
             of the same sweep there are kept, and only the missing cases run.
         executor: where the cases run: any :class:`concurrent.futures.Executor` whose
             workers can import ``planner`` (a process pool, a Dask ``Client``'s
-            ``get_executor()``). Default: ``workers`` local processes.
+            ``get_executor()``), or a function without arguments that returns one,
+            called once the cases are validated (to connect to a cluster only for a
+            sweep that will run). Default: ``workers`` local processes.
         workers: local worker processes when no executor is given (default: the CPUs
             this process may use).
         in_flight: cases submitted at a time (default: ``workers``, or the executor's
@@ -134,16 +137,18 @@ def sweep(spec: str | os.PathLike | Sweep, out: str | os.PathLike | None = None,
     from planner.export import check_output_folder
 
     folder = check_output_folder(out if out is not None else Path("out") / sw.name)
-    folder.mkdir(parents=True, exist_ok=True)
     header = columns(sw.keys)
     values = {c.index: c.value_texts() for c in all_cases}
     fingerprint = sw.fingerprint(*(p.model.file_hash for p in problems))
     rows = previous_rows(folder, header, fingerprint, values)
     resumed = len([i for i in selected if i in rows])
+    todo = _ordered([i for i in selected if i not in rows], problems)
+    if todo and executor is not None and not isinstance(executor, cf.Executor):
+        executor = executor()  # connect only for a valid sweep with work to do
+    folder.mkdir(parents=True, exist_ok=True)
     write_stamp(folder, fingerprint, str(sw.path))
     table = write_table(folder, header, rows)
 
-    todo = _ordered([i for i in selected if i not in rows], problems)
     models: dict[str, bytes] = {}
     sharing = Counter(problems[i].model for i in todo)
 
