@@ -38,6 +38,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_ocp.py
 	$(BIN)/python benchmarks/bench_retime.py
 	$(BIN)/python benchmarks/bench_jerk.py
+	$(BIN)/python benchmarks/bench_sweep.py
 
 clean:
 	rm -rf $(VENV) out

@@ -24,6 +24,7 @@ from planner.problem import (
 )
 from planner.result import PlanResult, Status
 from planner.robot import Robot
+from planner.sweeps import SweepResult, read_sweep, sweep
 from planner.trajectory import LimitUsage, Samples, Trajectory
 
 __version__ = "0.1.0"
@@ -48,12 +49,15 @@ __all__ = [
     "RobotModel",
     "Samples",
     "Status",
+    "SweepResult",
     "ToolTarget",
     "Trajectory",
     "load_model",
     "load_robot",
     "load_scenario",
     "plan",
+    "read_sweep",
     "read_trajectory_json",
+    "sweep",
     "write_outputs",
 ]

@@ -36,6 +36,7 @@ COMMANDS = (
     ("info", "info", "print a model's DH table, limits and inertias"),
     ("view", "view", "write an offline HTML animation of an exported trajectory"),
     ("export-c", "export_c", "write C code of a model's rnea, fk and mass matrix"),
+    ("sweep", "sweep", "plan a scenario over a grid of values and tabulate the results"),
 )
 
 # What each command word does, in a few lines, and one example (from the repository root),
@@ -49,8 +50,9 @@ DETAILS = {
              "planner plan scenarios/reference.yaml --out out/reference",
              "solve the default scenario; then open out/reference/animation.html"),
     "check": ("Validate model or scenario files without solving: each good file gets an "
-              "'ok' line; the first wrong one stops with file:line:column: key: what is "
-              "wrong. A scenario is also checked for a tool target out of reach.",
+              "'ok' line, each wrong one file:line:column: key: what is wrong; every file "
+              "is checked. A scenario is also checked for a tool target out of reach and "
+              "for failures known before solving.",
               "planner check scenarios/reference.yaml models/chula2.yaml",
               "check a scenario and a model file"),
     "info": ("Print a robot model as tables: its DH parameters, joint limits and link "
@@ -66,6 +68,13 @@ DETAILS = {
                  "kinematics, mass matrix and gravity, for an arm's controller.",
                  "planner export-c models/chula2.yaml --out out/chula2-c",
                  "write chula2_dynamics.c and chula2_dynamics.h into out/chula2-c/"),
+    "sweep": ("Plan one scenario over a grid of values (a sweep file names the base scenario "
+              "and the keys to vary) on local worker processes or a Dask cluster "
+              "(--scheduler tcp://HOST:PORT), and write results.csv (one row per case) and "
+              "sweep.png; a rerun into the same folder plans only the missing cases.",
+              "planner sweep scenarios/sweeps/payload_sweep.yaml --intervals 20 "
+              "--out out/payload",
+              "four payloads of the reference motion, on a coarse mesh"),
 }
 
 DESCRIPTION = """\
@@ -81,7 +90,8 @@ example:
 
 Run 'planner COMMAND --help' for the options of one command, with an example.
 Exit status: 0 success, 2 wrong input (the message names the file, line and
-key), 3 no solution (the message gives the reason), 1 an internal error."""
+key), 3 no solution (the message gives the reason), 1 an internal error,
+130 / 143 interrupted (SIGINT / SIGTERM)."""
 
 
 def _command_texts(word: str, help_text: str) -> tuple[str, str]:
