@@ -9,12 +9,15 @@ dynamics of the interpolated motion.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.interpolate import PPoly
 
 from planner.limits import KINDS, Limits
 from planner.robot import Robot
+
+if TYPE_CHECKING:  # scipy.interpolate is imported where a PPoly is made
+    from scipy.interpolate import PPoly
 
 
 @dataclass(frozen=True, eq=False)
@@ -148,6 +151,8 @@ class Trajectory:
         c4 = (-15 * dq + 7 * dv * h - da * h**2) / h**4
         c5 = (6 * dq - 3 * dv * h + da * h**2 / 2) / h**5
         coeffs = np.stack([c5, c4, c3, c2, c1, c0])  # (6, K, n), highest power first
+        from scipy.interpolate import PPoly
+
         pq = PPoly(coeffs, t)
         return cls(robot, pq, pq.derivative(1), pq.derivative(2), scheme=scheme,
                    node_times=node_times)

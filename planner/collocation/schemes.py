@@ -17,9 +17,12 @@ efforts at the collocation points are those the NLP constrained.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.interpolate import PPoly
+
+if TYPE_CHECKING:  # scipy.interpolate is imported where a PPoly is made
+    from scipy.interpolate import PPoly
 
 
 class Scheme(ABC):
@@ -99,6 +102,8 @@ class Scheme(ABC):
         # q(s) = q0 + v0 s + sum_j acc_j s^(j+2) / ((j+1)(j+2))
         low_first = [Q[:-1], V[:-1]] + [c / ((j + 1) * (j + 2)) for j, c in enumerate(acc)]
         coeffs = np.stack(low_first[::-1])  # highest power first, (deg+1, K, n)
+        from scipy.interpolate import PPoly
+
         return PPoly(coeffs, t)
 
     def effort_ppoly(self, t: np.ndarray, tau_nodes: np.ndarray,
@@ -108,6 +113,8 @@ class Scheme(ABC):
         node): the torque a torque-controlled replay would apply."""
         h = np.diff(t)[:, None]
         c = self.acceleration_coefficients(tau_nodes[:-1], tau_mid, tau_nodes[1:], h)
+        from scipy.interpolate import PPoly
+
         return PPoly(np.stack(c[::-1]), t)
 
 

@@ -17,7 +17,6 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from planner.collocation.schemes import Scheme
 from planner.collocation.solution import Solution
@@ -64,6 +63,8 @@ def integration_error(robot: Robot, scheme: Scheme, sol: Solution) -> dict[str, 
         return np.concatenate([(Y[1] * h[:, None]).ravel(), (acc * h[:, None]).ravel()])
 
     y0 = np.concatenate([sol.q[:-1].ravel(), sol.qd[:-1].ravel()])
+    from scipy.integrate import solve_ivp  # imported when a solution is verified
+
     out = solve_ivp(rhs, (0.0, 1.0), y0, method="DOP853", rtol=RTOL, atol=ATOL)
     end = out.y[:, -1].reshape(2, N, n)
     err_q = np.abs(end[0] - sol.q[1:])
