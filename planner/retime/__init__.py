@@ -20,6 +20,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+import planner.retime._toppra  # noqa: F401  (first: toppra without matplotlib.pyplot)
 from planner.errors import InputError, NoSolutionError
 from planner.limits import Limits
 from planner.problem import JointTarget, Problem, RetimeOptions, ToolTarget
