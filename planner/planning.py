@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import importlib
 import os
+import time
 from collections.abc import Callable
 from typing import Any
 
@@ -64,7 +65,9 @@ def plan(problem: Problem | str | os.PathLike, *,
             result.message = f"{result.message.rstrip('.')}; {hint}"
         return result
     if problem.method == "collocation" and problem.objective.kind == "minimum_time":
+        started = time.perf_counter()
         result.baseline = compute_baseline(result)
+        result.baseline["time"] = time.perf_counter() - started  # wall time [s]
     return result
 
 
@@ -89,6 +92,7 @@ def compute_baseline(result: PlanResult) -> dict[str, Any]:
 
     Returns:
         {'method', 'duration' [s] or None, 'ratio' (planned / baseline) or None} and,
+        (added by :func:`plan`) 'time', its wall time [s];
         when the baseline could not be computed, 'error'; 'note' when it is not a
         like-for-like comparison (via points, moving ends).
     """

@@ -1,9 +1,10 @@
 """The report of a plan: a text summary and a PNG figure of the motion against its limits.
 
 The summary gives the duration, the objective, the worst usage of each limit per joint,
-the verification results and, for minimum-time plans, the TOPPRA baseline. The figure
-has one column per joint and rows for position, velocity, acceleration and effort, with
-the limits drawn as dashed lines. matplotlib is imported only inside
+the verification results, for minimum-time plans the TOPPRA baseline, and how long each
+phase took when known. The figure has one panel each for position, velocity,
+acceleration and effort, every joint's curve as a fraction of its limit, the limits
+drawn as dashed lines. matplotlib is imported only inside
 :func:`write_figure` (Agg canvas, no display needed).
 """
 
@@ -23,8 +24,10 @@ ROWS = (("position", "q", "rad", "m"), ("velocity", "qd", "rad/s", "m/s"),
         ("acceleration", "qdd", "rad/s²", "m/s²"), ("effort", "tau", "N·m", "N"))
 
 
-def summary_text(result: PlanResult, usage: LimitUsage | None = None) -> str:
-    """The printed summary of a result, as lines of plain text."""
+def summary_text(result: PlanResult, usage: LimitUsage | None = None, *,
+                 timings: dict[str, float | None] | None = None) -> str:
+    """The printed summary of a result, as lines of plain text; ``timings`` (see
+    :func:`phase_timings`) adds a line of the phases' wall times."""
     p = result.problem
     usage = usage if usage is not None else result.limit_usage
     head = (f"plan '{p.name}': {p.objective.kind} by {result.method}"
@@ -42,6 +45,9 @@ def summary_text(result: PlanResult, usage: LimitUsage | None = None) -> str:
         lines.append(f"  duration {result.trajectory.duration:.6g} s, objective {obj}")
     if result.baseline is not None:
         lines.append("  " + baseline_line(result.baseline))
+    if timings:
+        lines.append("  wall time: " + ", ".join(
+            f"{k} {'-' if v is None else f'{v:.3g} s'}" for k, v in timings.items()))
     if usage is not None:
         lines.append("")
         lines.extend(usage_table(usage, p.robot.joint_names))
@@ -54,6 +60,21 @@ def summary_text(result: PlanResult, usage: LimitUsage | None = None) -> str:
         lines.append("notes:")
         lines.extend(f"  - {n}" for n in result.notes)
     return "\n".join(lines)
+
+
+def phase_timings(result: PlanResult, given: dict[str, float | None] | None = None
+                  ) -> dict[str, float | None]:
+    """Wall times [s] of a plan's phases: ``load`` (reading the scenario), ``build``
+    (the NLP, 0 when reused), ``solve``, ``baseline`` (the TOPPRA straight-line
+    baseline), ``write`` (every output file but ``trajectory.json`` and ``report.txt``,
+    written last); None where not known. ``given`` (updated in place and returned)
+    supplies or overrides them."""
+    timings = given if given is not None else {}
+    baseline = (result.baseline or {}).get("time")
+    for key, value in (("load", None), ("build", result.build_time),
+                       ("solve", result.solve_time), ("baseline", baseline), ("write", None)):
+        timings.setdefault(key, value)
+    return timings
 
 
 def baseline_line(baseline: dict[str, Any]) -> str:
@@ -98,7 +119,13 @@ def _fmt(value: Any) -> str:
 
 
 def write_figure(result: PlanResult, path: str | Path, *, per_interval: int = 10) -> Path:
-    """Draw positions, velocities, accelerations and efforts per joint with the limits.
+    """Draw every joint's position, velocity, acceleration and effort against time, each
+    as a signed fraction of its limit, one panel per quantity (dashed: the limits at -1
+    and +1; positions map the lower bound to -1 and the upper to +1). A quantity without
+    a limit is drawn as a fraction of its largest magnitude, and its legend entry says so.
+
+    Four panels with five curves each draw in about a tenth of the time of one panel per
+    joint and quantity; the values in their units are in the trajectory files.
 
     Args:
         result: a result with a trajectory.
@@ -116,31 +143,36 @@ def write_figure(result: PlanResult, path: str | Path, *, per_interval: int = 10
     values = {"q": s.q, "qd": s.qd, "qdd": s.qdd, "tau": s.tau}
     bounds = {"position": (limits.lower, limits.upper), "velocity": limits.velocity,
               "acceleration": limits.acceleration, "effort": limits.effort}
-    n = robot.n
-    fig = Figure(figsize=(2.8 * n, 8.5), dpi=100)
+    fig = Figure(figsize=(9.0, 8.0), dpi=90)
     FigureCanvasAgg(fig)
-    axes = fig.subplots(len(ROWS), n, sharex=True, squeeze=False)
-    for r, (kind, key, unit_rev, unit_pri) in enumerate(ROWS):
-        for j in range(n):
-            ax = axes[r][j]
-            ax.plot(s.t, values[key][:, j], color="C0", lw=1.4)
-            lo, hi = _bounds(bounds[kind], j)
-            for b in (lo, hi):
-                if np.isfinite(b):
-                    ax.axhline(b, color="C3", ls="--", lw=1.0)
-            ax.grid(True, alpha=0.3)
-            unit = unit_rev if robot.model.joints[j].is_revolute else unit_pri
-            if r == 0:
-                ax.set_title(robot.joint_names[j])
-            ax.set_ylabel(f"{kind} [{unit}]", fontsize=8)
-            if r == len(ROWS) - 1:
-                ax.set_xlabel("t [s]")
-            ax.tick_params(labelsize=7)
-    fig.subplots_adjust(left=0.06, right=0.99, bottom=0.06, top=0.92, wspace=0.35, hspace=0.12)
+    axes = fig.subplots(len(ROWS), 1, sharex=True, squeeze=False)[:, 0]
+    for ax, (kind, key, _, _) in zip(axes, ROWS, strict=True):
+        for j, name in enumerate(robot.joint_names):
+            fraction, limited = _fraction(values[key][:, j], *_bounds(bounds[kind], j))
+            ax.plot(s.t, fraction, lw=1.3, color=f"C{j % 10}",
+                    label=name if limited else f"{name} (no limit: of its peak)")
+        for b in (-1.0, 1.0):
+            ax.axhline(b, color="0.3", ls="--", lw=0.9)
+        ax.set_ylim(-1.15, 1.15)
+        ax.set_ylabel(f"{kind}\n[fraction of limit]", fontsize=8)
+        ax.tick_params(labelsize=7)
+    axes[-1].set_xlabel("t [s]")
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="upper center", ncol=robot.n,
+               fontsize=8, frameon=False, bbox_to_anchor=(0.5, 0.96))
+    fig.subplots_adjust(left=0.09, right=0.98, bottom=0.06, top=0.92, hspace=0.12)
     fig.suptitle(f"{result.problem.name}: {result.problem.objective.kind}, duration "
-                 f"{traj.duration:.4g} s (dashed: limits)")
+                 f"{traj.duration:.4g} s (dashed: limits)", fontsize=10)
     fig.savefig(path)
     return Path(path)
+
+
+def _fraction(x: np.ndarray, lo: float, hi: float) -> tuple[np.ndarray, bool]:
+    """``x`` mapped so that ``lo`` goes to -1 and ``hi`` to +1, and whether both bounds
+    are finite (if not: ``x`` over its largest magnitude)."""
+    if np.isfinite(lo) and np.isfinite(hi) and hi > lo:
+        return (2.0 * x - (hi + lo)) / (hi - lo), True
+    peak = float(np.max(np.abs(x), initial=0.0))
+    return (x / peak if peak > 0 else x), False
 
 
 def _bounds(bound: Any, j: int) -> tuple[float, float]:
@@ -149,4 +181,4 @@ def _bounds(bound: Any, j: int) -> tuple[float, float]:
     return -float(bound[j]), float(bound[j])
 
 
-__all__ = ["baseline_line", "summary_text", "usage_table", "write_figure"]
+__all__ = ["baseline_line", "phase_timings", "summary_text", "usage_table", "write_figure"]

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
 
 from planner.errors import InputError, NoSolutionError
@@ -27,6 +28,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="print nothing but errors")
     parser.add_argument("--no-animation", action="store_true",
                         help="do not write animation.html")
+    parser.add_argument("--no-report", action="store_true",
+                        help="do not write report.txt and report.png")
     parser.add_argument("--intervals", type=int, metavar="N",
                         help="collocation mesh intervals (replaces the scenario's)")
     parser.add_argument("--scheme", choices=SCHEMES,
@@ -38,9 +41,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    started = time.perf_counter()
     problem = load_scenario(args.scenario)
     problem = with_options(problem, intervals=args.intervals, scheme=args.scheme,
                            gridpoints=args.gridpoints, rate=args.rate)
+    timings = {"load": time.perf_counter() - started}
     out_dir = Path(args.out) if args.out else Path("out") / problem.name
     check_output_folder(out_dir)
 
@@ -58,9 +63,10 @@ def run(args: argparse.Namespace) -> int:
             print(result.log, file=sys.stderr)
         raise NoSolutionError(result.message or f"the solver stopped: {result.status}", result)
 
-    files = write_outputs(result, out_dir, animation=not args.no_animation)
+    files = write_outputs(result, out_dir, animation=not args.no_animation,
+                          report=not args.no_report, timings=timings)
     if not args.quiet:
-        print(summary_text(result))
+        print(summary_text(result, timings=timings))
         print()
         print(f"wrote {len(files)} files to {_shown(out_dir)}/: "
               + ", ".join(f.name for f in files))

@@ -1,17 +1,20 @@
 """Everything a plan writes into its output folder, all or nothing.
 
 ``write_outputs`` writes ``trajectory.csv``, ``trajectory.json``, ``trajectory.npz``,
-``report.txt``, ``report.png``, ``ipopt.log`` and (when the visualisation module is
-installed and ``animation`` is true) ``animation.html`` into a staging folder next to
-the target, then moves them into place.
+``report.txt`` and ``report.png`` (unless ``report`` is false), ``ipopt.log`` and (when
+the visualisation module is installed and ``animation`` is true) ``animation.html`` into
+a staging folder next to the target, then moves them into place. ``report.png`` is drawn
+in a forked child process (:mod:`planner.background`) while the others are written.
 """
 
 from __future__ import annotations
 
 import os
+import time
 from pathlib import Path
 from typing import Any
 
+from planner import background
 from planner.errors import InputError, NoSolutionError
 from planner.export.files import trajectory_document, write_csv, write_json, write_npz
 from planner.export.folder import Staging, absolute
@@ -24,7 +27,8 @@ OUTPUT_FILES = ("trajectory.csv", "trajectory.json", "trajectory.npz", "report.t
 
 
 def write_outputs(result: PlanResult, out_dir: str | Path, *, animation: bool = True,
-                  rate: float | None = None) -> list[Path]:
+                  rate: float | None = None, report: bool = True,
+                  timings: dict[str, float | None] | None = None) -> list[Path]:
     """Write a successful result's files into ``out_dir``.
 
     Args:
@@ -32,6 +36,10 @@ def write_outputs(result: PlanResult, out_dir: str | Path, *, animation: bool = 
         out_dir: the target folder (created with its parents when missing).
         animation: also write ``animation.html``.
         rate: samples per second [1/s]; default the problem's output rate.
+        report: also write ``report.txt`` and ``report.png``.
+        timings: phase wall times [s] the caller measured (e.g. ``{'load': ...}``);
+            :func:`planner.report.phase_timings` fills in the others (``write``
+            included), in place; they go into ``meta.timings`` and ``report.txt``.
 
     Returns:
         The paths written, sorted.
@@ -54,23 +62,38 @@ def write_outputs(result: PlanResult, out_dir: str | Path, *, animation: bool = 
     usage = result.limit_usage or traj.limit_usage(problem.limits)
     samples = traj.sample_uniform(rate)
     names = traj.joint_names
+    from planner import report as report_module
+
+    timings = report_module.phase_timings(result, timings)
+    t_write = time.perf_counter()
     with Staging(out_dir, OUTPUT_FILES) as stage:
         folder = stage.path
-        write_csv(folder / "trajectory.csv", samples, names)
+        # the figure is drawn in a child process while this one writes the other files
+        figure = background.start(report_module.write_figure, result,
+                                  folder / "report.png") if report else None
+        try:
+            write_csv(folder / "trajectory.csv", samples, names)
+            write_npz(folder / "trajectory.npz", samples, names, problem.limits,
+                      traj.node_times)
+            log = result.log or f"(no solver log: method {result.method})\n"
+            (folder / "ipopt.log").write_text(log, encoding="utf-8")
+            if animation:
+                from planner.viz import write_animation
+
+                write_animation(traj, folder / "animation.html", robot=problem.robot,
+                                problem=problem)
+        finally:
+            if figure is not None:
+                figure.wait()
+        # written last, they say how long writing the others took
+        timings["write"] = time.perf_counter() - t_write
         meta = trajectory_meta(result, usage, stage.out_dir, rate)
+        meta["timings"] = dict(timings)
         write_json(folder / "trajectory.json", trajectory_document(samples, names, meta))
-        write_npz(folder / "trajectory.npz", samples, names, problem.limits, traj.node_times)
-        from planner.report import summary_text, write_figure
-
-        (folder / "report.txt").write_text(summary_text(result, usage) + "\n", encoding="utf-8")
-        write_figure(result, folder / "report.png")
-        log = result.log or f"(no solver log: method {result.method})\n"
-        (folder / "ipopt.log").write_text(log, encoding="utf-8")
-        if animation:
-            from planner.viz import write_animation
-
-            write_animation(traj, folder / "animation.html", robot=problem.robot,
-                            problem=problem)
+        if report:
+            (folder / "report.txt").write_text(
+                report_module.summary_text(result, usage, timings=timings) + "\n",
+                encoding="utf-8")
         return stage.commit()
 
 
