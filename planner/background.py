@@ -49,6 +49,15 @@ class Job:
             raise error
 
 
+def pickled_error(exc: BaseException) -> bytes:
+    """``exc`` pickled for the parent (its text in a RuntimeError if it does not pickle)."""
+    try:
+        return pickle.dumps(exc)
+    except Exception:
+        return pickle.dumps(RuntimeError("".join(
+            traceback.format_exception_only(type(exc), exc)).strip()))
+
+
 def start(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Job:
     """Run ``fn(*args, **kwargs)`` in a forked child; returns at once with its :class:`Job`.
 
@@ -73,17 +82,12 @@ def start(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Job:
                 fn(*args, **kwargs)
             except BaseException as exc:  # noqa: BLE001 - every failure goes to the parent
                 code = 1
-                try:
-                    payload = pickle.dumps(exc)
-                except Exception:  # an exception that does not pickle: its text
-                    payload = pickle.dumps(RuntimeError("".join(
-                        traceback.format_exception_only(type(exc), exc)).strip()))
                 with os.fdopen(write_fd, "wb") as f:
-                    f.write(payload)
+                    f.write(pickled_error(exc))
         finally:
             os._exit(code)
     os.close(write_fd)
     return Job(pid, read_fd, None)
 
 
-__all__ = ["Job", "can_fork", "start"]
+__all__ = ["Job", "can_fork", "pickled_error", "start"]

@@ -16,6 +16,7 @@ from planner.errors import InputError, NoSolutionError
 from planner.export import check_output_folder, write_outputs
 from planner.planning import plan
 from planner.progress import Progress
+from planner.render import start_renderer
 from planner.report import summary_text
 from planner.scenario import SCHEMES, load_scenario, with_options
 
@@ -49,6 +50,19 @@ def run(args: argparse.Namespace) -> int:
     out_dir = Path(args.out) if args.out else Path("out") / problem.name
     check_output_folder(out_dir)
 
+    # the child that draws report.png and animation.html imports matplotlib and meshcat
+    # while this process solves
+    drawn = not (args.no_report and args.no_animation)
+    renderer = start_renderer(problem) if drawn else None
+    try:
+        _plan_and_write(args, problem, out_dir, timings, renderer)
+    finally:
+        if renderer is not None:
+            renderer.close()
+    return 0
+
+
+def _plan_and_write(args, problem, out_dir, timings, renderer) -> list[Path]:
     progress = Progress(quiet=args.quiet)
     try:
         result = plan(problem, progress=progress)
@@ -62,15 +76,14 @@ def run(args: argparse.Namespace) -> int:
         if getattr(args, "debug", False) and result.log:
             print(result.log, file=sys.stderr)
         raise NoSolutionError(result.message or f"the solver stopped: {result.status}", result)
-
     files = write_outputs(result, out_dir, animation=not args.no_animation,
-                          report=not args.no_report, timings=timings)
+                          report=not args.no_report, timings=timings, renderer=renderer)
     if not args.quiet:
         print(summary_text(result, timings=timings))
         print()
         print(f"wrote {len(files)} files to {_shown(out_dir)}/: "
               + ", ".join(f.name for f in files))
-    return 0
+    return files
 
 
 def _shown(path: Path) -> str:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import os
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from planner import background
 from planner.errors import InputError, NoSolutionError
@@ -22,13 +22,17 @@ from planner.result import PlanResult
 from planner.scenario import MAX_ROWS
 from planner.trajectory import LimitUsage
 
+if TYPE_CHECKING:
+    from planner.render import Renderer
+
 OUTPUT_FILES = ("trajectory.csv", "trajectory.json", "trajectory.npz", "report.txt",
                 "report.png", "ipopt.log", "animation.html")
 
 
 def write_outputs(result: PlanResult, out_dir: str | Path, *, animation: bool = True,
                   rate: float | None = None, report: bool = True,
-                  timings: dict[str, float | None] | None = None) -> list[Path]:
+                  timings: dict[str, float | None] | None = None,
+                  renderer: Renderer | None = None) -> list[Path]:
     """Write a successful result's files into ``out_dir``.
 
     Args:
@@ -40,6 +44,10 @@ def write_outputs(result: PlanResult, out_dir: str | Path, *, animation: bool = 
         timings: phase wall times [s] the caller measured (e.g. ``{'load': ...}``);
             :func:`planner.report.phase_timings` fills in the others (``write``
             included), in place; they go into ``meta.timings`` and ``report.txt``.
+        renderer: a child process started for this problem
+            (:func:`planner.render.start_renderer`) that draws ``report.png`` and
+            ``animation.html``; without it they are drawn here (the figure in a child
+            forked now).
 
     Returns:
         The paths written, sorted.
@@ -68,9 +76,15 @@ def write_outputs(result: PlanResult, out_dir: str | Path, *, animation: bool = 
     t_write = time.perf_counter()
     with Staging(out_dir, OUTPUT_FILES) as stage:
         folder = stage.path
-        # the figure is drawn in a child process while this one writes the other files
-        figure = background.start(report_module.write_figure, result,
-                                  folder / "report.png") if report else None
+        # the figure (and the animation) are drawn in a child process while this one
+        # writes the other files
+        if renderer is not None and (report or animation):
+            figure = renderer.render(traj, folder / "report.png" if report else None,
+                                     folder / "animation.html" if animation else None)
+            animation = False
+        else:
+            figure = background.start(report_module.write_figure, result,
+                                      folder / "report.png") if report else None
         try:
             write_csv(folder / "trajectory.csv", samples, names)
             write_npz(folder / "trajectory.npz", samples, names, problem.limits,

@@ -1,0 +1,174 @@
+"""What a user waits for: whole ``planner plan`` and ``planner check`` processes on the
+reference scenario, phase by phase, against a naive fresh-process script.
+
+Run ``python benchmarks/bench_latency.py`` (``--no-write`` to only print, ``--reps N``,
+default 5); it replaces its own section of ``benchmarks/RESULTS.md``. Every measurement is
+a fresh process, timed from outside (wall clock, ``subprocess.run``), and the cases are
+interleaved repetition by repetition so that a change of the machine's load hits them
+alike; the table gives the minimum and the median over the repetitions. The phases of a
+plan come from its own ``meta.timings`` (``trajectory.json``); "start and imports" is the
+rest of the process's wall time (interpreter start, imports, argument parsing, printing,
+exit). The naive script (``benchmarks/ocp_plain.py``) builds the same Hermite–Simpson NLP
+in plain CasADi SX and solves it with IPOPT, writing nothing. The compiled kernels'
+disk cache is warm (one untimed plan runs first).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from results import machine, write_section
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIO = ROOT / "scenarios" / "reference.yaml"
+PLANNER = [sys.executable, "-m", "planner.cli"]
+PHASES = ("load", "build", "solve", "baseline", "write")
+NAIVE = """
+import sys
+sys.path.insert(0, {bench!r})
+import numpy as np
+import planner
+from ocp_plain import plain_hermite_simpson
+problem = planner.load_scenario({scenario!r})
+out = plain_hermite_simpson(problem.robot, np.asarray(problem.start.positions, float),
+                            np.asarray(problem.goal.positions, float),
+                            problem.collocation.intervals)
+print(out["status"], out["duration"])
+"""
+IMPORTS = ("scipy.interpolate", "scipy.integrate", "matplotlib", "matplotlib.pyplot",
+           "toppra", "meshcat")
+PROBE = """
+import sys, time
+t0 = time.perf_counter()
+import planner
+print(time.perf_counter() - t0, ",".join(m for m in {mods!r} if m in sys.modules))
+"""
+
+
+def timed(cmd: list[str], **kw) -> tuple[float, subprocess.CompletedProcess]:
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, **kw)
+    wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed ({proc.returncode}): {proc.stderr}")
+    return wall, proc
+
+
+def plan_case(out: Path, extra: list[str]) -> dict[str, float]:
+    wall, _ = timed(PLANNER + ["plan", str(SCENARIO), "--out", str(out), "-q"] + extra)
+    meta = json.loads((out / "trajectory.json").read_text())["meta"]
+    phases = {k: float(meta["timings"].get(k) or 0.0) for k in PHASES}
+    phases["start and imports"] = wall - sum(phases.values())
+    phases["wall"] = wall
+    phases["duration"] = meta["duration"]
+    return phases
+
+
+def measure(reps: int) -> dict[str, list[dict[str, float]]]:
+    runs: dict[str, list[dict[str, float]]] = {k: [] for k in (
+        "plan", "plan --no-report --no-animation", "check", "naive", "python -c pass",
+        "import planner")}
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "ref"
+        plan_case(out, [])  # warms the kernel cache and the file system cache
+        for _ in range(reps):
+            runs["plan"].append(plan_case(out, []))
+            runs["plan --no-report --no-animation"].append(
+                plan_case(Path(tmp) / "bare", ["--no-report", "--no-animation"]))
+            wall, _ = timed(PLANNER + ["check", str(SCENARIO)])
+            runs["check"].append({"wall": wall})
+            wall, proc = timed([sys.executable, "-c", NAIVE.format(
+                bench=str(ROOT / "benchmarks"), scenario=str(SCENARIO))])
+            status, duration = proc.stdout.split()
+            runs["naive"].append({"wall": wall, "duration": float(duration), "status": status})
+            wall, _ = timed([sys.executable, "-c", "pass"])
+            runs["python -c pass"].append({"wall": wall})
+            wall, proc = timed([sys.executable, "-c", PROBE.format(mods=IMPORTS)])
+            t_import, *mods = proc.stdout.split()
+            runs["import planner"].append({"wall": wall, "import": float(t_import),
+                                           "heavy": mods[0] if mods else ""})
+            print(" ".join(f"{k} {v[-1]['wall']:.3f}" for k, v in runs.items()), flush=True)
+    return runs
+
+
+def stat(values: list[float]) -> str:
+    return f"{min(values):.3f} / {statistics.median(values):.3f}"
+
+
+def imported_by(command: list[str]) -> str:
+    """The heavy modules a command imports (``-X importtime`` of one run)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        cmd = [sys.executable, "-X", "importtime", "-m", "planner.cli"] + [
+            a.replace("{out}", tmp) for a in command]
+        proc = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+    names = {line.rsplit("|", 1)[-1].strip() for line in proc.stderr.splitlines()
+             if line.startswith("import time:")}
+    return ", ".join(m for m in IMPORTS if m in names) or "none of them"
+
+
+def report(runs: dict[str, list[dict[str, float]]], reps: int, load_start: str) -> str:
+    load_end = ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    plan, naive = runs["plan"], runs["naive"]
+    lines = [machine(["casadi", "numpy", "scipy", "matplotlib", "toppra", "meshcat"]), "",
+             f"{reps} repetitions, interleaved; min / median [s] of each. Load average "
+             f"{load_start} at the start and {load_end} at the end: the machine (2 cores) "
+             "was shared with several other engineers' test runs, so single numbers move "
+             "by a factor of up to two; compare within a row's repetitions and use the "
+             "ratios.", "",
+             "| process | wall [s] min / median | notes |", "|---|---:|---|"]
+    for name, rows in runs.items():
+        note = ""
+        if name == "naive":
+            note = (f"IPOPT {naive[0]['status']}, duration {naive[0]['duration']:.6f} s "
+                    "(no check between points, no outputs)")
+        elif name.startswith("plan"):
+            note = f"duration {rows[0]['duration']:.6f} s"
+        elif name == "import planner":
+            note = (f"import itself {stat([r['import'] for r in rows])} s; heavy modules "
+                    f"imported: {rows[0]['heavy'] or 'none'}")
+        lines.append(f"| `{name}` | {stat([r['wall'] for r in rows])} | {note} |")
+    lines += ["", "Phases of `planner plan` (from `meta.timings`), min / median [s]:", "",
+              "| phase | plan | plan --no-report --no-animation |", "|---|---:|---:|"]
+    bare = runs["plan --no-report --no-animation"]
+    for phase in ("start and imports",) + PHASES:
+        lines.append(f"| {phase} | {stat([r[phase] for r in plan])} | "
+                     f"{stat([r[phase] for r in bare])} |")
+    ratio = [p["wall"] / n["wall"] for p, n in zip(plan, naive, strict=True)]
+    ratio_min = min(r["wall"] for r in plan) / min(r["wall"] for r in naive)
+    lines += ["", "`planner plan` / naive script, per repetition: "
+              + ", ".join(f"{r:.2f}" for r in ratio)
+              + f" (median {statistics.median(ratio):.2f}; ratio of the minima "
+              f"{ratio_min:.2f}; aim at most 0.7).", ""]
+    lines.append("Heavy modules imported (`-X importtime`, one run): `planner check`: "
+                 + imported_by(["check", str(SCENARIO)]) + "; `planner plan --no-report "
+                 "--no-animation`: " + imported_by(
+                     ["plan", str(SCENARIO), "--out", "{out}", "-q", "--no-report",
+                      "--no-animation"]) + "; `planner plan`: " + imported_by(
+                     ["plan", str(SCENARIO), "--out", "{out}", "-q"]) + ".")
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--no-write", action="store_true", help="print only")
+    p.add_argument("--reps", type=int, default=5, help="repetitions of every process")
+    args = p.parse_args()
+    load_start = ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    text = ("## Latency: whole `planner plan` and `planner check` processes "
+            "(`benchmarks/bench_latency.py`)\n\n" + report(measure(args.reps), args.reps,
+                                                            load_start))
+    print(text)
+    if not args.no_write:
+        write_section("bench_latency", text)
+
+
+if __name__ == "__main__":
+    main()
