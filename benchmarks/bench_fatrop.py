@@ -1,0 +1,366 @@
+"""IPOPT against FATROP on the same stage-structured NLP of the reference problem, and
+what IPOPT+MUMPS options are worth on the planner's own NLP.
+
+Part 1 (``stage``): the reference scenario (``scenarios/reference.yaml``, read with
+``planner.load_scenario``) written in the stage form FATROP's structure detection needs:
+variables ordered x0, u0, x1, u1, ..., xN with the state x_k = (q, qd / vmax, qdd / ascale,
+T) (the free duration T a state with T_{k+1} = T_k), the control u_k the acceleration's
+increment over the interval (trapezoidal: piecewise-linear acceleration, the exact
+triple integral of a constant jerk) or the midpoint acceleration and the increment
+(Hermite–Simpson: the quadratic acceleration through node, midpoint and node, integrated
+exactly), constraints ordered stage by stage: the dynamics gap x_{k+1} - F(x_k, u_k), the
+start conditions (stage 0), then the stage's path constraints (efforts
+rnea(q, qd, qdd) / effort limit in [-1, 1] at the node and, Hermite–Simpson, at the
+midpoint, with the midpoint's velocity and acceleration); the goal and the last node's
+efforts close the list. Both solvers get this one NLP (CasADi SX, expanded, exact
+Hessian) and tolerance 1e-8, from the same guess (a cubic rest-to-rest motion over
+1 s). *Cold*: build + first solve in the process; *warm*: the same solve again with the
+solver built (median of 2); *hot*: the goal of the first joint moved by 0.01 rad, solved
+from the previous solution and its multipliers (IPOPT with its warm-start options and
+barrier 1e-9; FATROP, which has no warm-start option through CasADi, from the same
+``x0``, ``lam_x0``, ``lam_g0`` with barrier 1e-5), one solve. Bounds hold at the
+points only (no check between points).
+
+Part 2 (``ipopt``): the planner's own NLP (``planner.plan``, N = 100, Hermite–Simpson)
+with one IPOPT option changed at a time from ``planner.collocation.ipopt.BASE_OPTIONS``;
+the cold solve (first in the process after ``clear_cache``) and the warm one (median of
+3 more ``plan`` calls, NLP reused); the check between points and its re-solves included.
+
+Run ``python benchmarks/bench_fatrop.py`` (``--no-write`` to only print); it replaces its
+own section of ``benchmarks/RESULTS.md``. Each case runs in a fresh process.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+from results import machine, write_section
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIO = ROOT / "scenarios" / "reference.yaml"
+CONVERGED = 0.620196  # Hermite–Simpson, mesh-converged (bench_ocp.py, N = 400)
+MESHES = (50, 100, 200)
+SCHEMES = ("trapezoidal", "hermite_simpson")
+TOL = 1e-8
+
+
+# -- the stage-form NLP --------------------------------------------------------------
+
+def integrate(scheme: str, q0, v0, a0, u, h, ascale):
+    """The state at the interval's end, and the midpoint (q, v, a) for Hermite–Simpson.
+
+    trapezoidal: u = a1 - a0 (scaled); hermite_simpson: u = (am - a0, a1 - a0) (scaled).
+    The acceleration is linear (trapezoidal) or the quadratic through a0, am, a1; q and v
+    are its exact integrals.
+    """
+    n = q0.shape[0]
+    if scheme == "trapezoidal":
+        da = u * ascale
+        a1 = a0 + da
+        v1 = v0 + h * (a0 + da / 2)
+        q1 = q0 + h * v0 + h**2 * (a0 / 2 + da / 6)
+        return q1, v1, a1, None
+    am = a0 + u[:n] * ascale
+    a1 = a0 + u[n:] * ascale
+    v1 = v0 + h / 6 * (a0 + 4 * am + a1)
+    q1 = q0 + h * v0 + h**2 * (a0 / 6 + am / 3)
+    vm = v0 + h * (5 * a0 / 24 + am / 3 - a1 / 24)
+    qm = q0 + h * v0 / 2 + h**2 * (7 * a0 + 6 * am - a1) / 96
+    return q1, v1, a1, (qm, vm, am)
+
+
+def check_integration() -> None:
+    """The formulas above against the planner's Hermite–Simpson equations (zero defects)
+    and against a direct polynomial integration (trapezoidal)."""
+    from planner.collocation.hermite_simpson import HermiteSimpson
+
+    rng = np.random.default_rng(0)
+    q0, v0, a0, am, a1 = rng.normal(size=(5, 3))
+    h = 0.07
+    u = np.concatenate([am - a0, a1 - a0])
+    q1, v1, a1b, (qm, vm, amb) = integrate("hermite_simpson", q0, v0, a0, u, h, 1.0)
+    for name, d in HermiteSimpson().defects(q0, v0, a0, q1, v1, a1b, h, (qm, vm, amb)):
+        assert np.max(np.abs(d)) < 1e-12, name
+    q1, v1, a1b, _ = integrate("trapezoidal", q0, v0, a0, a1 - a0, h, 1.0)
+    s = np.linspace(0, 1, 2001)
+    acc = a0[:, None] + (a1 - a0)[:, None] * s
+    vel = v0[:, None] + h * np.concatenate([np.zeros((3, 1)), np.cumsum(
+        (acc[:, 1:] + acc[:, :-1]) / 2 * np.diff(s), axis=1)], axis=1)
+    assert np.allclose(vel[:, -1], v1, atol=1e-9)
+
+
+def stage_nlp(problem, N: int, scheme: str) -> dict:
+    """The stage-form NLP: {'nlp', 'x0', 'lbx', 'ubx', 'lbg', 'ubg', 'equality', 'T'}
+    where 'T' picks the duration from the solution vector."""
+    robot, lim = problem.robot, problem.limits
+    n = robot.n
+    vmax, amax, emax = lim.velocity, lim.acceleration, lim.effort
+    ascale = np.where(np.isfinite(amax), amax, 40.0)
+    rnea = robot.functions.rnea
+    q_start = np.asarray(problem.start.positions, float)
+    q_goal = np.asarray(problem.goal.positions, float)
+    # Hermite–Simpson: the midpoint's q, qd (scaled) are controls too, tied to the
+    # formulas by equality path constraints, so that the midpoint's rnea takes plain
+    # variables (a sparse, cheap Hessian) as in the planner's separated form
+    nx, nu = 3 * n + 1, (n if scheme == "trapezoidal" else 4 * n)
+
+    X = [ca.SX.sym(f"x{k}", nx) for k in range(N + 1)]
+    U = [ca.SX.sym(f"u{k}", nu) for k in range(N)]
+    w, lbw, ubw, w0 = [], [], [], []
+    x_lo = np.concatenate([lim.lower, -np.ones(n), -amax / ascale, [0.05]])
+    x_hi = np.concatenate([lim.upper, np.ones(n), amax / ascale, [10.0]])
+    T0 = 1.0
+    d = q_goal - q_start
+    for k in range(N + 1):
+        s = k / N
+        w.append(X[k])
+        lbw.append(x_lo)
+        ubw.append(x_hi)
+        w0.append(np.concatenate([q_start + d * (3 * s**2 - 2 * s**3),
+                                  d * (6 * s - 6 * s**2) / T0 / vmax,
+                                  d * (6 - 12 * s) / T0**2 / ascale, [T0]]))
+        if k < N:
+            w.append(U[k])
+            lbw.append(np.full(nu, -np.inf))
+            ubw.append(np.full(nu, np.inf))
+            da = -12 * d / N / T0**2 / ascale
+            if scheme == "trapezoidal":
+                w0.append(da)
+            else:
+                x_a, x_b = w0[-1], w0[-1]  # the midpoint guess: the node's state
+                w0.append(np.concatenate([x_a[:n], x_b[n:2 * n], da / 2, da]))
+
+    def split(xk):
+        return xk[:n], xk[n:2 * n] * vmax, xk[2 * n:3 * n] * ascale, xk[3 * n]
+
+    g, lbg, ubg, eq = [], [], [], []
+    start = np.concatenate([q_start, np.zeros(n)])
+    goal = np.concatenate([q_goal, np.zeros(n)])
+
+    def add(expr, lo, hi, equality):
+        g.append(expr)
+        lbg.append(np.broadcast_to(lo, expr.shape[0]).astype(float))
+        ubg.append(np.broadcast_to(hi, expr.shape[0]).astype(float))
+        eq.extend([equality] * expr.shape[0])
+
+    for k in range(N):
+        q, v, a, T = split(X[k])
+        h = T / N
+        u = U[k] if scheme == "trapezoidal" else U[k][2 * n:]
+        q1, v1, a1, mid = integrate(scheme, q, v, a, u, h, ascale)
+        nxt = ca.vertcat(q1, v1 / vmax, a1 / ascale, T)
+        add(X[k + 1] - nxt, 0.0, 0.0, True)
+        if k == 0:
+            add(ca.vertcat(q, X[0][n:2 * n]), start, start, True)
+        add(rnea(q, v, a) / emax, -1.0, 1.0, False)
+        if mid is not None:
+            qm, vm, am = mid
+            qm_var, vm_var = U[k][:n], U[k][n:2 * n] * vmax
+            add(ca.vertcat(qm_var - qm, (vm_var - vm) / vmax), 0.0, 0.0, True)
+            add(ca.vertcat(rnea(qm_var, vm_var, am) / emax, vm_var / vmax, am / ascale),
+                -1.0, 1.0, False)
+    q, v, a, _ = split(X[N])
+    add(ca.vertcat(q, X[N][n:2 * n]), goal, goal, True)
+    add(rnea(q, v, a) / emax, -1.0, 1.0, False)
+    return {"nlp": {"x": ca.vertcat(*w), "f": X[0][3 * n], "g": ca.vertcat(*g)},
+            "x0": np.concatenate(w0), "lbx": np.concatenate(lbw), "ubx": np.concatenate(ubw),
+            "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg), "equality": eq,
+            "T": 3 * n, "goal_rows": slice(sum(e.shape[0] for e in g[:-2]),
+                                           sum(e.shape[0] for e in g[:-2]) + n)}
+
+
+def make_solver(stage: dict, solver: str, hot: bool = False) -> ca.Function:
+    opts: dict = {"expand": True, "print_time": False, "error_on_fail": False}
+    if solver == "ipopt":
+        opts.update({"ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.tol": TOL})
+        if hot:
+            opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-9,
+                         "ipopt.warm_start_bound_push": 1e-9,
+                         "ipopt.warm_start_slack_bound_push": 1e-9,
+                         "ipopt.warm_start_mult_bound_push": 1e-9})
+    else:
+        opts.update({"structure_detection": "auto", "equality": stage["equality"],
+                     "fatrop.print_level": 0, "fatrop.tol": TOL})
+        if hot:
+            opts.update({"fatrop.mu_init": 1e-5})
+    return ca.nlpsol(f"stage_{solver}", solver, stage["nlp"], opts)
+
+
+def stage_case(scheme: str, N: int, solver: str) -> dict:
+    import planner
+
+    problem = planner.load_scenario(SCENARIO)
+    check_integration()
+    t0 = time.perf_counter()
+    stage = stage_nlp(problem, N, scheme)
+    try:
+        S = make_solver(stage, solver)
+    except RuntimeError as exc:
+        return {"error": str(exc).strip().splitlines()[-1][:300]}
+    build = time.perf_counter() - t0
+    args = {k: stage[k] for k in ("x0", "lbx", "ubx", "lbg", "ubg")}
+
+    def once(fn, a):
+        t = time.perf_counter()
+        sol = fn(**a)
+        wall = time.perf_counter() - t
+        st = fn.stats()
+        x = np.array(sol["x"]).ravel()
+        g = np.array(sol["g"]).ravel()
+        viol = max(np.max(np.maximum(a["lbg"] - g, g - a["ubg"]), initial=0),
+                   np.max(np.maximum(a["lbx"] - x, x - a["ubx"]), initial=0))
+        return sol, {"wall": wall, "iterations": int(st.get("iter_count", -1)),
+                     "status": str(st.get("return_status")), "success": bool(st["success"]),
+                     "duration": float(x[stage["T"]]), "violation": float(viol),
+                     "eval": float(sum(v for k, v in st.items()
+                                       if k.startswith("t_wall_nlp") and k != "t_wall_nlp")
+                                   )}
+
+    sol, cold = once(S, args)
+    warm = [once(S, args)[1] for _ in range(2)]
+    out = {"build": build, "cold": cold, "warm": statistics.median(r["wall"] for r in warm),
+           "warm_iterations": warm[0]["iterations"],
+           "warm_eval": statistics.median(r["eval"] for r in warm)}
+    H = make_solver(stage, solver, hot=True)
+    # a nearby problem: the goal of the first joint moved by 0.01 rad
+    lbg, ubg = args["lbg"].copy(), args["ubg"].copy()
+    lbg[stage["goal_rows"].start] += 0.01
+    ubg[stage["goal_rows"].start] += 0.01
+    hot_args = dict(args, lbg=lbg, ubg=ubg, x0=np.array(sol["x"]).ravel(),
+                    lam_x0=np.array(sol["lam_x"]).ravel(), lam_g0=np.array(sol["lam_g"]).ravel())
+    hot = [once(H, hot_args)[1]]
+    out["hot"] = statistics.median(r["wall"] for r in hot)
+    out["hot_iterations"] = hot[0]["iterations"]
+    out["hot_duration"] = hot[0]["duration"]
+    out["hot_success"] = hot[0]["success"]
+    return out
+
+
+# -- IPOPT options on the planner's NLP -----------------------------------------------
+
+IPOPT_VARIANTS = (
+    ("planner's options (mu_strategy monotone, mu_init 1e-2, tol 1e-5)", {}),
+    ("mu_strategy adaptive", {"ipopt.mu_strategy": "adaptive"}),
+    ("mumps_pivtol 1e-4", {"ipopt.mumps_pivtol": 1e-4}),
+    ("mumps_pivtol 1e-8", {"ipopt.mumps_pivtol": 1e-8}),
+    ("mumps_permuting_scaling 0 (no column permutation/scaling)",
+     {"ipopt.mumps_permuting_scaling": 0}),
+    ("mumps_scaling 0 (no MUMPS scaling)", {"ipopt.mumps_scaling": 0}),
+    ("mumps_pivot_order 0 (AMD ordering)", {"ipopt.mumps_pivot_order": 0}),
+    ("mumps_pivot_order 2 (AMF ordering)", {"ipopt.mumps_pivot_order": 2}),
+    ("mumps_pivot_order 6 (QAMD ordering)", {"ipopt.mumps_pivot_order": 6}),
+    ("nlp_scaling_method none", {"ipopt.nlp_scaling_method": "none"}),
+    ("hessian_approximation limited-memory", {"ipopt.hessian_approximation": "limited-memory"}),
+)
+
+
+def ipopt_case(index: int, N: int = 100) -> dict:
+    import planner
+    from planner.collocation import clear_cache, ipopt
+    from planner.scenario import with_options
+
+    name, extra = IPOPT_VARIANTS[index]
+    ipopt.BASE_OPTIONS.update(extra)
+    problem = with_options(planner.load_scenario(SCENARIO), intervals=N,
+                           scheme="hermite_simpson")
+    clear_cache()
+    t0 = time.perf_counter()
+    r = planner.plan(problem)
+    cold = time.perf_counter() - t0
+    warm = []
+    for _ in range(3):
+        w = planner.plan(problem)
+        warm.append(w.solve_time)
+    return {"name": name, "success": r.success, "status": r.status,
+            "duration": r.duration if r.success else None, "iterations": r.iterations,
+            "cold": cold, "cold_solve": r.solve_time, "warm": statistics.median(warm),
+            "warm_iterations": w.iterations}
+
+
+# -- driver -----------------------------------------------------------------------------
+
+def run(*args: str) -> dict:
+    cmd = [sys.executable, __file__, "--one", *args]
+    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=900)
+    if proc.returncode != 0:
+        return {"error": (proc.stderr.strip().splitlines() or ["?"])[-1][:300]}
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def pct(d: float | None) -> str:
+    return "–" if d is None else f"{100 * (d / CONVERGED - 1):+.4f} %"
+
+
+def report() -> str:
+    load_start = ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    lines = [machine(["casadi", "numpy"]), "",
+             f"Load average {load_start} at the start: the machine (2 cores) was shared with "
+             "several other engineers' runs; times are single measurements (warm, hot: "
+             "median of 2) under that load.", "",
+             "### IPOPT against FATROP on the same stage-form NLP", "",
+             "| scheme | N | solver | status | iterations | duration [s] | vs 0.620196 | "
+             "build [s] | cold solve [s] | warm solve [s] | hot iterations | hot solve [s] |",
+             "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for scheme in SCHEMES:
+        for n in MESHES:
+            for solver in ("ipopt", "fatrop"):
+                r = run("stage", scheme, str(n), solver)
+                if "error" in r:
+                    lines.append(f"| {scheme} | {n} | {solver} | error: {r['error']} "
+                                 "| | | | | | | | |")
+                else:
+                    c = r["cold"]
+                    hot = "" if r["hot_success"] else " (failed)"
+                    lines.append(
+                        f"| {scheme} | {n} | {solver} | {c['status']} | {c['iterations']} | "
+                        f"{c['duration']:.6f} | {pct(c['duration'])} | {r['build']:.3f} | "
+                        f"{c['wall']:.3f} | {r['warm']:.3f} | {r['hot_iterations']}{hot} | "
+                        f"{r['hot']:.4f} |")
+                print(lines[-1], flush=True)
+    lines += ["", "### IPOPT options on the planner's NLP (Hermite–Simpson, N = 100)", "",
+              "| variant | status | iterations (cold) | duration [s] | vs 0.620196 | "
+              "cold plan [s] | cold solve [s] | warm solve [s] |",
+              "|---|---|---:|---:|---:|---:|---:|---:|"]
+    for i in range(len(IPOPT_VARIANTS)):
+        r = run("ipopt", str(i))
+        if "error" in r:
+            lines.append(f"| {IPOPT_VARIANTS[i][0]} | error: {r['error']} | | | | | | |")
+        else:
+            lines.append(f"| {r['name']} | {r['status']} | {r['iterations']} | "
+                         f"{r['duration']:.6f} | {pct(r['duration'])} | {r['cold']:.3f} | "
+                         f"{r['cold_solve']:.3f} | {r['warm']:.3f} |")
+        print(lines[-1], flush=True)
+    load_end = ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    lines += ["", f"Load average at the end: {load_end}."]
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--no-write", action="store_true", help="print only")
+    p.add_argument("--one", nargs="+", help=argparse.SUPPRESS)
+    args = p.parse_args()
+    if args.one:
+        if args.one[0] == "stage":
+            out = stage_case(args.one[1], int(args.one[2]), args.one[3])
+        else:
+            out = ipopt_case(int(args.one[1]))
+        print(json.dumps(out))
+        return
+    text = ("## FATROP and IPOPT options (`benchmarks/bench_fatrop.py`)\n\n" + report())
+    print(text)
+    if not args.no_write:
+        write_section("bench_fatrop", text)
+
+
+if __name__ == "__main__":
+    main()
