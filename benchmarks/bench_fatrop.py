@@ -286,6 +286,72 @@ def ipopt_case(index: int, N: int = 100) -> dict:
             "warm_iterations": w.iterations}
 
 
+# -- the aim: a warm re-solve at N = 100 within 0.01 % in at most 0.1 s ----------------
+
+def aim_case(what: str, scheme: str, N: int = 100, reps: int = 5) -> dict:
+    """Warm solves (solver built, same problem, same start) timed by the wall clock and
+    by this process's CPU time (what the machine's load does not inflate as much)."""
+    import planner
+
+    if what == "planner":
+        from planner.scenario import with_options
+
+        problem = with_options(planner.load_scenario(SCENARIO), intervals=N, scheme=scheme)
+        r = planner.plan(problem)
+        walls, cpus = [], []
+        for _ in range(reps):
+            c0 = time.process_time()
+            r = planner.plan(problem)
+            cpus.append(time.process_time() - c0)  # the whole plan call
+            walls.append(r.solve_time)
+        return {"duration": r.duration, "iterations": r.iterations, "success": r.success,
+                "wall": min(walls), "wall_median": statistics.median(walls),
+                "cpu_plan": min(cpus)}
+    problem = planner.load_scenario(SCENARIO)
+    stage = stage_nlp(problem, N, scheme)
+    S = make_solver(stage, what)
+    args = {k: stage[k] for k in ("x0", "lbx", "ubx", "lbg", "ubg")}
+    S(**args)
+    walls, cpus = [], []
+    for _ in range(reps):
+        c0, t0 = time.process_time(), time.perf_counter()
+        sol = S(**args)
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    st = S.stats()
+    return {"duration": float(np.array(sol["x"]).ravel()[stage["T"]]),
+            "iterations": int(st["iter_count"]), "success": bool(st["success"]),
+            "wall": min(walls), "wall_median": statistics.median(walls), "cpu": min(cpus)}
+
+
+def aim_report() -> str:
+    load_start = ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    lines = [machine(["casadi", "numpy"]), "",
+             f"Load average {load_start} at the start. Warm solves at N = 100, 5 each after "
+             "one untimed solve; min and median wall [s], min CPU [s] of the process "
+             "(planner: CPU of the whole `plan` call, check between points and "
+             "verification included; its wall column is `solve_time`).", "",
+             "| NLP | solver | scheme | iterations | duration [s] | vs 0.620196 | "
+             "warm wall min / median [s] | CPU min [s] |", "|---|---|---|---:|---:|---:|---:|---:|"]
+    for what, nlp in (("planner", "planner's"), ("ipopt", "stage form"),
+                      ("fatrop", "stage form")):
+        for scheme in SCHEMES:
+            r = run("aim", what, scheme)
+            if "error" in r:
+                lines.append(f"| {nlp} | {what} | {scheme} | error: {r['error']} | | | | |")
+            else:
+                ok = "" if r["success"] else " (failed)"
+                cpu = r.get("cpu", r.get("cpu_plan"))
+                lines.append(f"| {nlp} | {'ipopt' if what == 'planner' else what}{ok} | "
+                             f"{scheme} | {r['iterations']} | {r['duration']:.6f} | "
+                             f"{pct(r['duration'])} | {r['wall']:.3f} / "
+                             f"{r['wall_median']:.3f} | {cpu:.3f} |")
+            print(lines[-1], flush=True)
+    load_end = ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    lines += ["", f"Load average at the end: {load_end}."]
+    return "\n".join(lines) + "\n"
+
+
 # -- driver -----------------------------------------------------------------------------
 
 def run(*args: str) -> dict:
@@ -348,8 +414,20 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--no-write", action="store_true", help="print only")
     p.add_argument("--one", nargs="+", help=argparse.SUPPRESS)
+    p.add_argument("--aim", action="store_true",
+                   help="only the warm N = 100 solves against the 0.1 s aim")
     args = p.parse_args()
+    if args.aim:
+        text = ("## The warm N = 100 aim (`benchmarks/bench_fatrop.py --aim`)\n\n"
+                + aim_report())
+        print(text)
+        if not args.no_write:
+            write_section("bench_fatrop_aim", text)
+        return
     if args.one:
+        if args.one[0] == "aim":
+            print(json.dumps(aim_case(args.one[1], args.one[2])))
+            return
         if args.one[0] == "stage":
             out = stage_case(args.one[1], int(args.one[2]), args.one[3])
         else:

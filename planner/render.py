@@ -110,13 +110,14 @@ def _child(problem: Problem, job_fd: int, done_fd: int) -> None:
 def draw(problem: Problem, q, qd, qdd, scheme: str, node_times, figure: str | None,
          animation: str | None) -> None:
     """Write the figure and the animation of the trajectory given by its pieces."""
-    from planner import report
-    from planner.viz import write_animation
-
     traj = Trajectory(problem.robot, q, qd, qdd, scheme=scheme, node_times=node_times)
     if figure is not None:
+        from planner import report
+
         report.write_figure(types.SimpleNamespace(problem=problem, trajectory=traj), figure)
     if animation is not None:
+        from planner.viz import write_animation
+
         write_animation(traj, animation, robot=problem.robot, problem=problem)
 
 
