@@ -44,6 +44,7 @@ def test_retime_imports_toppra_without_pyplot_and_pyplot_still_works():
             "import planner.retime\n"
             "assert 'toppra' in sys.modules\n"
             "assert 'matplotlib.pyplot' not in sys.modules\n"
+            "assert 'matplotlib' not in sys.modules\n"
             "import matplotlib\n"
             "matplotlib.use('Agg')\n"
             "import matplotlib.pyplot as plt\n"
