@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -53,10 +54,19 @@ print(time.perf_counter() - t0, ",".join(m for m in {mods!r} if m in sys.modules
 """
 
 
+# as a user runs it: Python caches the modules' bytecode (this machine's environment
+# sets PYTHONDONTWRITEBYTECODE, which makes every process compile the planner's sources)
+ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+CPU: list[float] = []  # CPU time [s] of the last timed process, its children included
+
+
 def timed(cmd: list[str], **kw) -> tuple[float, subprocess.CompletedProcess]:
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, **kw)
+    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, env=ENV, **kw)
     wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    CPU[:] = [r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime]
     if proc.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} failed ({proc.returncode}): {proc.stderr}")
     return wall, proc
@@ -68,6 +78,7 @@ def plan_case(out: Path, extra: list[str]) -> dict[str, float]:
     phases = {k: float(meta["timings"].get(k) or 0.0) for k in PHASES}
     phases["start and imports"] = wall - sum(phases.values())
     phases["wall"] = wall
+    phases["cpu"] = CPU[0]
     phases["duration"] = meta["duration"]
     return phases
 
@@ -84,17 +95,18 @@ def measure(reps: int) -> dict[str, list[dict[str, float]]]:
             runs["plan --no-report --no-animation"].append(
                 plan_case(Path(tmp) / "bare", ["--no-report", "--no-animation"]))
             wall, _ = timed(PLANNER + ["check", str(SCENARIO)])
-            runs["check"].append({"wall": wall})
+            runs["check"].append({"wall": wall, "cpu": CPU[0]})
             wall, proc = timed([sys.executable, "-c", NAIVE.format(
                 bench=str(ROOT / "benchmarks"), scenario=str(SCENARIO))])
             status, duration = proc.stdout.split()
-            runs["naive"].append({"wall": wall, "duration": float(duration), "status": status})
+            runs["naive"].append({"wall": wall, "duration": float(duration), "status": status,
+                                  "cpu": CPU[0]})
             wall, _ = timed([sys.executable, "-c", "pass"])
-            runs["python -c pass"].append({"wall": wall})
+            runs["python -c pass"].append({"wall": wall, "cpu": CPU[0]})
             wall, proc = timed([sys.executable, "-c", PROBE.format(mods=IMPORTS)])
             t_import, *mods = proc.stdout.split()
             runs["import planner"].append({"wall": wall, "import": float(t_import),
-                                           "heavy": mods[0] if mods else ""})
+                                           "heavy": mods[0] if mods else "", "cpu": CPU[0]})
             print(" ".join(f"{k} {v[-1]['wall']:.3f}" for k, v in runs.items()), flush=True)
     return runs
 
@@ -108,7 +120,7 @@ def imported_by(command: list[str]) -> str:
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [sys.executable, "-X", "importtime", "-m", "planner.cli"] + [
             a.replace("{out}", tmp) for a in command]
-        proc = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+        proc = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, env=ENV)
     names = {line.rsplit("|", 1)[-1].strip() for line in proc.stderr.splitlines()
              if line.startswith("import time:")}
     return ", ".join(m for m in IMPORTS if m in names) or "none of them"
@@ -122,8 +134,11 @@ def report(runs: dict[str, list[dict[str, float]]], reps: int, load_start: str) 
              f"{load_start} at the start and {load_end} at the end: the machine (2 cores) "
              "was shared with several other engineers' test runs, so single numbers move "
              "by a factor of up to two; compare within a row's repetitions and use the "
-             "ratios.", "",
-             "| process | wall [s] min / median | notes |", "|---|---:|---|"]
+             "ratios. CPU: user + system time of the process and its children (a forked "
+             "drawing child included), which the load inflates less than the wall clock. "
+             "Bytecode caching on (as for a user).", "",
+             "| process | wall [s] min / median | CPU [s] min / median | notes |",
+             "|---|---:|---:|---|"]
     for name, rows in runs.items():
         note = ""
         if name == "naive":
@@ -134,7 +149,8 @@ def report(runs: dict[str, list[dict[str, float]]], reps: int, load_start: str) 
         elif name == "import planner":
             note = (f"import itself {stat([r['import'] for r in rows])} s; heavy modules "
                     f"imported: {rows[0]['heavy'] or 'none'}")
-        lines.append(f"| `{name}` | {stat([r['wall'] for r in rows])} | {note} |")
+        lines.append(f"| `{name}` | {stat([r['wall'] for r in rows])} | "
+                     f"{stat([r['cpu'] for r in rows])} | {note} |")
     lines += ["", "Phases of `planner plan` (from `meta.timings`), min / median [s]:", "",
               "| phase | plan | plan --no-report --no-animation |", "|---|---:|---:|"]
     bare = runs["plan --no-report --no-animation"]
@@ -146,7 +162,8 @@ def report(runs: dict[str, list[dict[str, float]]], reps: int, load_start: str) 
     lines += ["", "`planner plan` / naive script, per repetition: "
               + ", ".join(f"{r:.2f}" for r in ratio)
               + f" (median {statistics.median(ratio):.2f}; ratio of the minima "
-              f"{ratio_min:.2f}; aim at most 0.7).", ""]
+              f"{ratio_min:.2f}; aim at most 0.7); in CPU time, ratio of the minima "
+              f"{min(r['cpu'] for r in plan) / min(r['cpu'] for r in naive):.2f}.", ""]
     lines.append("Heavy modules imported (`-X importtime`, one run): `planner check`: "
                  + imported_by(["check", str(SCENARIO)]) + "; `planner plan --no-report "
                  "--no-animation`: " + imported_by(
