@@ -25,6 +25,13 @@ from planner.robot import Robot
 RTOL = ATOL = 1e-11
 
 
+def solve_ivp(*args, **kwargs):
+    """scipy's ``solve_ivp``, with scipy.integrate imported on the first call."""
+    from scipy.integrate import solve_ivp as scipy_solve_ivp
+
+    return scipy_solve_ivp(*args, **kwargs)
+
+
 def defects(scheme: Scheme, sol: Solution) -> dict[str, float]:
     """Largest residual of the position equations [rad or m] and of the velocity
     equations [rad/s or m/s]."""
@@ -63,8 +70,6 @@ def integration_error(robot: Robot, scheme: Scheme, sol: Solution) -> dict[str, 
         return np.concatenate([(Y[1] * h[:, None]).ravel(), (acc * h[:, None]).ravel()])
 
     y0 = np.concatenate([sol.q[:-1].ravel(), sol.qd[:-1].ravel()])
-    from scipy.integrate import solve_ivp  # imported when a solution is verified
-
     out = solve_ivp(rhs, (0.0, 1.0), y0, method="DOP853", rtol=RTOL, atol=ATOL)
     end = out.y[:, -1].reshape(2, N, n)
     err_q = np.abs(end[0] - sol.q[1:])
