@@ -116,14 +116,19 @@ def stat(values: list[float]) -> str:
 
 
 def imported_by(command: list[str]) -> str:
-    """The heavy modules a command imports (``-X importtime`` of one run)."""
+    """The heavy modules a command imports (``-X importtime`` of one run, with the
+    drawing child off so that one process does all the work)."""
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [sys.executable, "-X", "importtime", "-m", "planner.cli"] + [
             a.replace("{out}", tmp) for a in command]
-        proc = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, env=ENV)
+        proc = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT,
+                              env=dict(ENV, PLANNER_NO_FORK="1"))
     names = {line.rsplit("|", 1)[-1].strip() for line in proc.stderr.splitlines()
              if line.startswith("import time:")}
-    return ", ".join(m for m in IMPORTS if m in names) or "none of them"
+    # a package counts when it or one of its modules was imported (-X importtime does
+    # not print every package's own line)
+    return ", ".join(m for m in IMPORTS if any(x == m or x.startswith(m + ".")
+                                               for x in names)) or "none of them"
 
 
 def report(runs: dict[str, list[dict[str, float]]], reps: int, load_start: str) -> str:
@@ -164,13 +169,18 @@ def report(runs: dict[str, list[dict[str, float]]], reps: int, load_start: str) 
               + f" (median {statistics.median(ratio):.2f}; ratio of the minima "
               f"{ratio_min:.2f}; aim at most 0.7); in CPU time, ratio of the minima "
               f"{min(r['cpu'] for r in plan) / min(r['cpu'] for r in naive):.2f}.", ""]
-    lines.append("Heavy modules imported (`-X importtime`, one run): `planner check`: "
+    lines.append(imports_line())
+    return "\n".join(lines) + "\n"
+
+
+def imports_line() -> str:
+    return ("Heavy modules imported (`-X importtime`, one run, drawing child off): "
+            "`planner check`: "
                  + imported_by(["check", str(SCENARIO)]) + "; `planner plan --no-report "
                  "--no-animation`: " + imported_by(
                      ["plan", str(SCENARIO), "--out", "{out}", "-q", "--no-report",
                       "--no-animation"]) + "; `planner plan`: " + imported_by(
                      ["plan", str(SCENARIO), "--out", "{out}", "-q"]) + ".")
-    return "\n".join(lines) + "\n"
 
 
 def main() -> None:
