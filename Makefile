@@ -29,6 +29,8 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_dynamics.py
 	$(BIN)/python benchmarks/bench_ocp.py
 	$(BIN)/python benchmarks/bench_retime.py
+	$(BIN)/python benchmarks/bench_latency.py
+	$(BIN)/python benchmarks/bench_fatrop.py
 
 clean:
 	rm -rf $(VENV) out

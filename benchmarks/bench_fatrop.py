@@ -307,6 +307,21 @@ def aim_case(what: str, scheme: str, N: int = 100, reps: int = 5) -> dict:
         return {"duration": r.duration, "iterations": r.iterations, "success": r.success,
                 "wall": min(walls), "wall_median": statistics.median(walls),
                 "cpu_plan": min(cpus)}
+    if what == "solve":  # the collocation solve alone (no baseline), as a re-solve
+        from planner.collocation import solve
+        from planner.scenario import with_options
+
+        problem = with_options(planner.load_scenario(SCENARIO), intervals=N, scheme=scheme)
+        r = solve(problem)
+        walls, cpus = [], []
+        for _ in range(reps):
+            c0, t0 = time.process_time(), time.perf_counter()
+            r = solve(problem)
+            walls.append(time.perf_counter() - t0)
+            cpus.append(time.process_time() - c0)
+        return {"duration": r.duration, "iterations": r.iterations, "success": r.success,
+                "wall": min(walls), "wall_median": statistics.median(walls), "cpu": min(cpus),
+                "solve_time": min(r.solve_time for r in [r])}
     problem = planner.load_scenario(SCENARIO)
     stage = stage_nlp(problem, N, scheme)
     S = make_solver(stage, what)
