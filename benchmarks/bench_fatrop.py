@@ -367,6 +367,39 @@ def aim_report() -> str:
     return "\n".join(lines) + "\n"
 
 
+def jit_case(solver: str, scheme: str, N: int) -> dict:
+    """The stage-form NLP with its functions compiled (CasADi ``jit``, gcc -O1): build
+    and first solve, then the warm solve's min wall and CPU time over 3 (manual study:
+    ``--one jit SOLVER SCHEME N``)."""
+    import planner
+
+    stage = stage_nlp(planner.load_scenario(SCENARIO), N, scheme)
+    opts = {"expand": True, "print_time": False, "error_on_fail": False, "jit": True,
+            "compiler": "shell", "jit_options": {"flags": ["-O1"], "verbose": False}}
+    if solver == "ipopt":
+        opts.update({"ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.tol": TOL})
+    else:
+        opts.update({"structure_detection": "auto", "equality": stage["equality"],
+                     "fatrop.print_level": 0, "fatrop.tol": TOL})
+    t0 = time.perf_counter()
+    S = ca.nlpsol("jit_" + solver, solver, stage["nlp"], opts)
+    args = {k: stage[k] for k in ("x0", "lbx", "ubx", "lbg", "ubg")}
+    sol = S(**args)
+    build = time.perf_counter() - t0
+    walls, cpus = [], []
+    for _ in range(3):
+        c0, w0 = time.process_time(), time.perf_counter()
+        sol = S(**args)
+        walls.append(time.perf_counter() - w0)
+        cpus.append(time.process_time() - c0)
+    st = S.stats()
+    return {"solver": solver, "scheme": scheme, "N": N, "build+first": build,
+            "iterations": st["iter_count"], "success": st["success"],
+            "duration": float(np.array(sol["x"]).ravel()[stage["T"]]),
+            "wall_min": min(walls), "cpu_min": min(cpus),
+            "eval_wall_last": sum(v for k, v in st.items() if k.startswith("t_wall_nlp"))}
+
+
 # -- driver -----------------------------------------------------------------------------
 
 def run(*args: str) -> dict:
@@ -440,6 +473,9 @@ def main() -> None:
             write_section("bench_fatrop_aim", text)
         return
     if args.one:
+        if args.one[0] == "jit":
+            print(json.dumps(jit_case(args.one[1], args.one[2], int(args.one[3]))))
+            return
         if args.one[0] == "aim":
             print(json.dumps(aim_case(args.one[1], args.one[2])))
             return
