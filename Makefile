@@ -39,6 +39,8 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_retime.py
 	$(BIN)/python benchmarks/bench_jerk.py
 	$(BIN)/python benchmarks/bench_sweep.py
+	$(BIN)/python benchmarks/bench_latency.py
+	$(BIN)/python benchmarks/bench_fatrop.py
 
 clean:
 	rm -rf $(VENV) out

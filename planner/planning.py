@@ -13,12 +13,13 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import time
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from planner import collocation, retime
+from planner import collocation
 from planner.collocation.diagnose import gravity_overloads
 from planner.errors import PlannerError
 from planner.problem import Objective, Problem, ToolTarget
@@ -26,9 +27,19 @@ from planner.result import PlanResult, Status
 
 BASELINE_METHOD = "toppra_straight_line"
 
+
+
+def _retime(problem: Problem, *, progress: Callable[[dict], None] | None = None) -> PlanResult:
+    """:func:`planner.retime.solve`, imported on the first retiming (it brings toppra and
+    scipy.interpolate, which ``import planner`` does not need)."""
+    from planner import retime
+
+    return retime.solve(problem, progress=progress)
+
+
 METHODS: dict[str, Callable[..., PlanResult]] = {
     "collocation": collocation.solve,
-    "retime": retime.solve,
+    "retime": _retime,
 }
 
 
@@ -75,7 +86,9 @@ def plan(problem: Problem | str | os.PathLike, *,
             result.message = f"{result.message.rstrip('.')}; {hint}"
         return result
     if problem.method == "collocation" and problem.objective.kind == "minimum_time":
+        started = time.perf_counter()
         result.baseline = compute_baseline(result)
+        result.baseline["time"] = time.perf_counter() - started  # wall time [s]
     return result
 
 
@@ -101,6 +114,7 @@ def compute_baseline(result: PlanResult) -> dict[str, Any]:
 
     Returns:
         {'method', 'duration' [s] or None, 'ratio' (planned / baseline) or None} and,
+        (added by :func:`plan`) 'time', its wall time [s];
         when the baseline could not be computed, 'error'; 'note' when it is not a
         like-for-like comparison (via points, moving ends).
     """
@@ -121,6 +135,8 @@ def compute_baseline(result: PlanResult) -> dict[str, Any]:
         out["error"] = "the plan ends where it starts: there is no straight line to time"
         return out
     try:
+        from planner import retime
+
         base = retime.straight_line(problem.robot, q_start, q_final, limits, problem.retime)
     except PlannerError as exc:
         out["error"] = str(exc)

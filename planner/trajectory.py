@@ -8,13 +8,17 @@ dynamics of the interpolated motion. Its limits are checked by :mod:`planner.che
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-from scipy.interpolate import PPoly
 
 from planner.check import PER_INTERVAL, LimitUsage, check_trajectory, compute_limit_usage
 from planner.limits import Limits
 from planner.robot import Robot
 from planner.samples import Samples
+
+if TYPE_CHECKING:  # scipy.interpolate is imported where a PPoly is made
+    from scipy.interpolate import PPoly
 
 
 class Trajectory:
@@ -65,6 +69,8 @@ class Trajectory:
         c4 = (-15 * dq + 7 * dv * h - da * h**2) / h**4
         c5 = (6 * dq - 3 * dv * h + da * h**2 / 2) / h**5
         coeffs = np.stack([c5, c4, c3, c2, c1, c0])  # (6, K, n), highest power first
+        from scipy.interpolate import PPoly
+
         pq = PPoly(coeffs, t)
         return cls(robot, pq, pq.derivative(1), pq.derivative(2), scheme=scheme,
                    node_times=node_times)

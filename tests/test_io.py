@@ -271,14 +271,15 @@ CORE_EXCEPTIONS = {
 
 
 def test_the_core_does_not_import_the_file_layer():
-    """Imports flow one way: planner.io, planner.export, cli and viz sit on the core."""
+    """Imports flow one way: planner.io, planner.export, cli, viz and sweeps sit on the
+    core."""
     import ast
 
     package = ROOT / "planner"
     outer = ("planner.io", "planner.export", "planner.cli", "planner.viz", "planner.scenario",
-             "planner.report")
+             "planner.report", "planner.sweeps")
     core = [p for p in package.rglob("*.py")
-            if p.relative_to(package).parts[0] not in ("io", "export", "cli", "viz")
+            if p.relative_to(package).parts[0] not in ("io", "export", "cli", "viz", "sweeps")
             and p.name not in ("__init__.py", "scenario.py", "report.py")
             or p.relative_to(package).parts[0] in ("collocation", "retime")]
     assert len(core) > 30

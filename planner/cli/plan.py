@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
 
 from planner.errors import InputError, NoSolutionError
 from planner.export import OUTPUT_FILES, check_output_folder, write_outputs
 from planner.export.folder import clean_stale
+from planner.export.render import start_renderer
 from planner.io.scenario import load_scenario, with_options
 from planner.planning import plan
 from planner.problem import SCHEMES
@@ -31,6 +33,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="print nothing but errors")
     parser.add_argument("--no-animation", action="store_true",
                         help="do not write animation.html")
+    parser.add_argument("--no-report", action="store_true",
+                        help="do not write report.txt and report.png")
     parser.add_argument("--intervals", type=int, metavar="N",
                         help="collocation mesh intervals (replaces the scenario's)")
     parser.add_argument("--scheme", choices=SCHEMES,
@@ -48,6 +52,7 @@ _METHOD_OPTIONS = (("intervals", "--intervals", "collocation"),
 
 
 def run(args: argparse.Namespace) -> int:
+    started = time.perf_counter()
     problem = load_scenario(args.scenario)
     for attr, flag, method in _METHOD_OPTIONS:
         if getattr(args, attr) is not None and problem.method != method:
@@ -55,9 +60,23 @@ def run(args: argparse.Namespace) -> int:
                              f"{problem.method}", key=flag)
     problem = with_options(problem, intervals=args.intervals, scheme=args.scheme,
                            gridpoints=args.gridpoints, rate=args.rate)
+    timings = {"load": time.perf_counter() - started}
     out_dir = Path(args.out) if args.out else Path("out") / problem.name
     clean_stale(check_output_folder(out_dir), OUTPUT_FILES)  # what killed runs left
 
+    # the child that draws report.png and animation.html imports matplotlib and meshcat
+    # while this process solves
+    drawn = not (args.no_report and args.no_animation)
+    renderer = start_renderer(problem) if drawn else None
+    try:
+        _plan_and_write(args, problem, out_dir, timings, renderer)
+    finally:
+        if renderer is not None:
+            renderer.close()
+    return 0
+
+
+def _plan_and_write(args, problem, out_dir, timings, renderer) -> list[Path]:
     progress = Progress(quiet=args.quiet)
     from planner.collocation.nlp import compiled
 
@@ -75,14 +94,14 @@ def run(args: argparse.Namespace) -> int:
         if getattr(args, "debug", False) and result.log:
             print(result.log, file=sys.stderr)
         raise NoSolutionError(result.message or f"the solver stopped: {result.status}", result)
-
-    files = write_outputs(result, out_dir, animation=not args.no_animation)
+    files = write_outputs(result, out_dir, animation=not args.no_animation,
+                          report=not args.no_report, timings=timings, renderer=renderer)
     if not args.quiet:
-        print(summary_text(result))
+        print(summary_text(result, timings=timings))
         print()
         print(f"wrote {len(files)} files to {_shown(out_dir)}/: "
               + ", ".join(f.name for f in files))
-    return 0
+    return files
 
 
 def _shown(path: Path) -> str:

@@ -17,13 +17,19 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from planner.collocation.schemes import Scheme
 from planner.collocation.solution import Solution
 from planner.robot import Robot
 
 RTOL = ATOL = 1e-11
+
+
+def solve_ivp(*args, **kwargs):
+    """scipy's ``solve_ivp``, with scipy.integrate imported on the first call."""
+    from scipy.integrate import solve_ivp as scipy_solve_ivp
+
+    return scipy_solve_ivp(*args, **kwargs)
 
 
 def defects(scheme: Scheme, sol: Solution) -> dict[str, float]:

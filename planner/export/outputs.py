@@ -1,19 +1,22 @@
 """Everything a plan writes into its output folder, all or nothing.
 
 ``write_outputs`` writes ``trajectory.csv``, ``trajectory.json``, ``trajectory.npz``,
-``report.txt``, ``report.png``, ``ipopt.log`` and (when the visualisation module is
-installed and ``animation`` is true) ``animation.html`` into a staging folder next to
-the target, then moves them into place.
+``report.txt`` and ``report.png`` (unless ``report`` is false), ``ipopt.log`` and (when
+the visualisation module is installed and ``animation`` is true) ``animation.html`` into
+a staging folder next to the target, then moves them into place. ``report.png`` is drawn
+in a forked child process (:mod:`planner.export.background`) while the others are written.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import os
+import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from planner.errors import InputError, NoSolutionError
+from planner.export import background
 from planner.export.folder import Staging, absolute
 from planner.io.trajectory_files import (
     rows_problem,
@@ -27,12 +30,17 @@ from planner.problem import Problem
 from planner.result import PlanResult
 from planner.trajectory import LimitUsage
 
+if TYPE_CHECKING:
+    from planner.export.render import Renderer
+
 OUTPUT_FILES = ("trajectory.csv", "trajectory.json", "trajectory.npz", "report.txt",
                 "report.png", "ipopt.log", "animation.html")
 
 
 def write_outputs(result: PlanResult, out_dir: str | Path, *, animation: bool = True,
-                  rate: float | None = None) -> list[Path]:
+                  rate: float | None = None, report: bool = True,
+                  timings: dict[str, float | None] | None = None,
+                  renderer: Renderer | None = None) -> list[Path]:
     """Write a successful result's files into ``out_dir``.
 
     Args:
@@ -40,6 +48,14 @@ def write_outputs(result: PlanResult, out_dir: str | Path, *, animation: bool = 
         out_dir: the target folder (created with its parents when missing).
         animation: also write ``animation.html``.
         rate: samples per second [1/s]; default the problem's output rate.
+        report: also write ``report.txt`` and ``report.png``.
+        timings: phase wall times [s] the caller measured (e.g. ``{'load': ...}``);
+            :func:`planner.report.phase_timings` fills in the others (``write``
+            included), in place; they go into ``meta.timings`` and ``report.txt``.
+        renderer: a child process started for this problem
+            (:func:`planner.export.render.start_renderer`) that draws ``report.png`` and
+            ``animation.html``; without it they are drawn here (the figure in a child
+            forked now).
 
     Returns:
         The paths written, sorted.
@@ -58,23 +74,44 @@ def write_outputs(result: PlanResult, out_dir: str | Path, *, animation: bool = 
     usage = result.limit_usage or traj.limit_usage(problem.limits)
     samples = traj.sample_uniform(rate)
     names = traj.joint_names
+    from planner import report as report_module
+
+    timings = report_module.phase_timings(result, timings)
+    t_write = time.perf_counter()
     with Staging(out_dir, OUTPUT_FILES) as stage:
         folder = stage.path
-        write_csv(folder / "trajectory.csv", samples, names)
+        # the figure (and the animation) are drawn in a child process while this one
+        # writes the other files
+        if renderer is not None and (report or animation):
+            figure = renderer.render(traj, folder / "report.png" if report else None,
+                                     folder / "animation.html" if animation else None)
+            animation = False
+        else:
+            figure = background.start(report_module.write_figure, result,
+                                      folder / "report.png") if report else None
+        try:
+            write_csv(folder / "trajectory.csv", samples, names)
+            write_npz(folder / "trajectory.npz", samples, names, problem.limits,
+                      traj.node_times)
+            log = result.log or f"(no solver log: method {result.method})\n"
+            (folder / "ipopt.log").write_text(log, encoding="utf-8")
+            if animation:
+                from planner.viz import write_animation
+
+                write_animation(traj, folder / "animation.html", robot=problem.robot,
+                                problem=problem)
+        finally:
+            if figure is not None:
+                figure.wait()
+        # written last, they say how long writing the others took
+        timings["write"] = time.perf_counter() - t_write
         meta = trajectory_meta(result, usage, stage.out_dir, rate)
+        meta["timings"] = dict(timings)
         write_json(folder / "trajectory.json", trajectory_document(samples, names, meta))
-        write_npz(folder / "trajectory.npz", samples, names, problem.limits, traj.node_times)
-        from planner.report import summary_text, write_figure
-
-        (folder / "report.txt").write_text(summary_text(result, usage) + "\n", encoding="utf-8")
-        write_figure(result, folder / "report.png")
-        log = result.log or f"(no solver log: method {result.method})\n"
-        (folder / "ipopt.log").write_text(log, encoding="utf-8")
-        if animation:
-            from planner.viz import write_animation
-
-            write_animation(traj, folder / "animation.html", robot=problem.robot,
-                            problem=problem)
+        if report:
+            (folder / "report.txt").write_text(
+                report_module.summary_text(result, usage, timings=timings) + "\n",
+                encoding="utf-8")
         return stage.commit()
 
 

@@ -21,7 +21,7 @@ from ruamel.yaml.error import MarkedYAMLError, YAMLError
 from ruamel.yaml.nodes import SequenceNode
 
 from planner.errors import InputError
-from planner.options import choice_problem, exact, fields_with_spec, kind_of, range_problem
+from planner.options import choice_problem, fields_with_spec, kind_of, range_problem
 
 # Entries in one list, checked while the file is parsed (before anything is converted):
 # no scenario or model needs more, and a huge list would take minutes to read

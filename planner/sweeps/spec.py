@@ -30,8 +30,8 @@ from typing import Any
 from ruamel.yaml.comments import CommentedMap
 
 from planner.errors import InputError
-from planner.problem import Problem
 from planner.io.yaml_reader import Reader, load_yaml
+from planner.problem import Problem
 
 MODES = ("product", "zip")
 MAX_CASES = 1_000_000
