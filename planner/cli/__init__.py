@@ -72,8 +72,7 @@ DETAILS = {
               "and the keys to vary) on local worker processes or a Dask cluster "
               "(--scheduler tcp://HOST:PORT), and write results.csv (one row per case) and "
               "sweep.png; a rerun into the same folder plans only the missing cases.",
-              "planner sweep scenarios/sweeps/payload_sweep.yaml --intervals 20 "
-              "--out out/payload",
+              "planner sweep scenarios/sweeps/payload_sweep.yaml --intervals 20",
               "four payloads of the reference motion, on a coarse mesh"),
 }
 
