@@ -193,7 +193,7 @@ def test_a_lost_worker_is_that_cases_row(tmp_path):
                            figure=False)
     _, rows = _rows(result.table)
     assert [(r["success"], r["status"]) for r in rows] == [
-        ("true", "Solve_Succeeded"), ("false", "worker_lost"), ("true", "Solve_Succeeded")]
+        ("true", "solved"), ("false", "worker_lost"), ("true", "solved")]
     assert "died" in rows[1]["message"]
 
 

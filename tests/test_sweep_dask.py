@@ -90,5 +90,5 @@ def test_a_lost_dask_worker_is_that_cases_row(tmp_path):
         result = planner.sweep(path, tmp_path / "out", executor=client.get_executor(),
                                task=crash_on_case_one, figure=False)
     status = {r["case"]: (r["success"], r["status"]) for r in result.rows}
-    assert status == {0: (True, "Solve_Succeeded"), 1: (False, "worker_lost"),
-                      2: (True, "Solve_Succeeded")}
+    assert status == {0: (True, "solved"), 1: (False, "worker_lost"),
+                      2: (True, "solved")}
