@@ -234,6 +234,17 @@ def backward_recursion_expr(
     return out
 
 
+def coulomb_term(joint, qd):
+    r"""The Coulomb friction effort of ``joint`` at velocity ``qd`` [N m or N]:
+    ``coulomb * tanh(qd / coulomb_width)``, a smooth stand-in for ``coulomb * sign(qd)``
+    (zero at rest, within 1 % of the full friction beyond 2.65 widths). Works on CasADi
+    expressions and on numpy arrays."""
+    if not joint.coulomb:
+        return 0.0 * qd
+    x = qd / joint.coulomb_width
+    return joint.coulomb * (ca.tanh(x) if isinstance(x, (ca.SX, ca.MX, ca.DM)) else np.tanh(x))
+
+
 def rnea_expr(
     model: RobotModel,
     q: ca.SX,
@@ -264,7 +275,7 @@ def rnea_expr(
         t = ca.dot(b, n_i) if joint.is_revolute else ca.dot(b, f_i)
         t = t + joint.armature * qdd[i]
         if friction:
-            t = t + joint.viscous * qd[i] + joint.coulomb * ca.sign(qd[i])
+            t = t + joint.viscous * qd[i] + coulomb_term(joint, qd[i])
         tau.append(t)
     return ca.vertcat(*tau)
 

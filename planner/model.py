@@ -16,6 +16,9 @@ import numpy as np
 
 JOINT_TYPES = ("revolute", "prismatic")
 AXES = ("x", "y", "z", "-x", "-y", "-z")
+# Coulomb friction's sign(qd) is smoothed as tanh(qd / w) with this default width w
+# [rad/s or m/s]: 99 % of the friction at 2.6 w (see docs/model-format.md).
+COULOMB_WIDTH = 0.01
 
 
 @dataclass(frozen=True)
@@ -51,7 +54,10 @@ class Joint:
         inertia: [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] about the centre of mass, in the link
             frame [kg m^2].
         viscous: viscous friction [N m s/rad or N s/m].
-        coulomb: Coulomb friction [N m or N].
+        coulomb: Coulomb friction [N m or N], applied as ``coulomb * tanh(qd / coulomb_width)``
+            (:func:`planner.dynamics.coulomb_term`).
+        coulomb_width: velocity width of the smooth sign of Coulomb friction [rad/s or
+            m/s].
         armature: rotor inertia reflected to the joint [kg m^2 or kg].
     """
 
@@ -68,6 +74,7 @@ class Joint:
     viscous: float = 0.0
     coulomb: float = 0.0
     armature: float = 0.0
+    coulomb_width: float = COULOMB_WIDTH
 
     @property
     def is_revolute(self) -> bool:

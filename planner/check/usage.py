@@ -121,19 +121,33 @@ class Check:
     def worst(self) -> float:
         return max(self.worst_usage.values(), default=0.0)
 
+    def tolerance_of(self, kind: str) -> float:
+        """The accepted usage above 1 for ``kind``: its own (0 for the position range)
+        or the check's ``tolerance``."""
+        own = self.kinds[kind].tolerance if kind in self.kinds else None
+        return self.tolerance if own is None else own
+
+    def passed_kind(self, kind: str) -> bool:
+        """Whether every usage of ``kind`` is at most ``1 + tolerance_of(kind)``."""
+        return not np.any(self.over(kind))
+
     @property
     def passed(self) -> bool:
-        """Whether every usage is at most ``1 + tolerance``."""
-        return self.worst <= 1.0 + self.tolerance
+        """Whether every usage is within its kind's tolerance."""
+        return all(self.passed_kind(k) for k in self.window)
 
     def over(self, kind: str) -> np.ndarray:
-        """(N, items): where the usage within an interval exceeds ``1 + tolerance``."""
-        return self.usage(kind) > 1.0 + self.tolerance
+        """(N, items): where the usage within an interval exceeds
+        ``1 + tolerance_of(kind)``."""
+        return self.usage(kind) > 1.0 + self.tolerance_of(kind)
 
     def worst_entry(self) -> tuple[str, int, int, float]:
-        """(kind, interval, item, usage) of the worst usage."""
+        """(kind, interval, item, usage) of the worst usage (among the kinds that fail,
+        when some do: a position a hair past its range outranks an effort within the
+        tolerance)."""
+        failing = [k for k in self.window if not self.passed_kind(k)]
         best = ("", 0, 0, -1.0)
-        for kind in self.window:
+        for kind in failing or list(self.window):
             u = self.usage(kind)
             if u.size:
                 j, i = np.unravel_index(int(np.argmax(u)), u.shape)
@@ -142,9 +156,10 @@ class Check:
         return best
 
     def describe(self) -> str:
-        """'effort of q2 at 0.312 s: 1.0034' for the worst entry."""
+        """'effort of q2 at 0.312 s: 1.0034' for the worst entry (usage with 7 digits
+        after the point, so that an excess over a zero tolerance shows)."""
         kind, j, i, u = self.worst_entry()
-        return f"{kind} of {self.items[kind][i]} at {self.at_time(kind)[j, i]:.4g} s: {u:.4f}"
+        return f"{kind} of {self.items[kind][i]} at {self.at_time(kind)[j, i]:.4g} s: {u:.7f}"
 
     def limit_usage(self) -> LimitUsage:
         """The joint kinds reduced per joint (the report's and the files' figure)."""

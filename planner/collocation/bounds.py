@@ -20,6 +20,10 @@ from planner.problem import JointTarget, Problem, ToolTarget
 T_MIN = 1e-3  # shortest phase [s]
 T_MAX = 1e3  # longest phase when nothing else bounds it [s]
 KINDS = between_points.JOINT_KINDS  # the limits with bounds at the collocation points
+# The position ranges are enforced this fraction of the half-range inside the range at
+# the collocation points: IPOPT may end up to about 1e-8 (scaled) past a bound it meets,
+# and a range is a hard stop for the check (tolerance 0).
+POSITION_MARGIN = 1e-6
 
 
 @dataclass
@@ -116,7 +120,7 @@ def numeric_nlp(problem: Problem, built: BuiltNLP, *, factors: PointFactors,
 
     def point_bounds(index: np.ndarray, f: dict[str, np.ndarray]) -> None:
         mid = 0.5 * (lim.upper + lim.lower)
-        half = 0.5 * (lim.upper - lim.lower) * f["position"]
+        half = 0.5 * (lim.upper - lim.lower) * f["position"] * (1.0 - POSITION_MARGIN)
         v = lim.velocity * f["velocity"] / sc.qd
         a = lim.acceleration * f["acceleration"] / sc.qdd
         lbx[index] = np.hstack([(mid - half) / sc.q, -v, -a])

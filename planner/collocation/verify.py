@@ -16,6 +16,9 @@
 
 from __future__ import annotations
 
+import time
+from typing import Any
+
 import numpy as np
 from scipy.integrate import solve_ivp
 
@@ -24,6 +27,12 @@ from planner.collocation.solution import Solution
 from planner.robot import Robot
 
 RTOL = ATOL = 1e-11
+MAX_STEPS = 20000  # integrator steps over the whole motion (all intervals at once)
+MAX_WALL = 60.0  # wall-clock limit of the integration [s]
+
+
+class _Stop(Exception):
+    """The integration ran past its step or wall-clock limit."""
 
 
 def defects(scheme: Scheme, sol: Solution) -> dict[str, float]:
@@ -47,16 +56,35 @@ def point_efforts(robot: Robot, sol: Solution) -> tuple[np.ndarray, np.ndarray |
     return tau, tau_mid
 
 
-def integration_error(robot: Robot, scheme: Scheme, sol: Solution) -> dict[str, float]:
+def integration_error(robot: Robot, scheme: Scheme, sol: Solution, *,
+                      max_steps: int = MAX_STEPS, max_wall: float = MAX_WALL
+                      ) -> dict[str, Any]:
     """Largest local integration error over the intervals: position [rad or m] and
-    velocity [rad/s or m/s], and the same relative to the largest |q| step and |qd|."""
+    velocity [rad/s or m/s], and the same relative to the largest |q| step and |qd|.
+
+    The integrator stops, as a failure (``success`` False, ``reason`` says why, the
+    errors infinite), after ``max_steps`` steps (DOP853 evaluates the dynamics 12 times a
+    step) or ``max_wall`` seconds: it never hangs.
+
+    Returns:
+        {'position', 'velocity', 'relative': float; 'per_interval': (N,) relative error
+        of each interval; 'success': bool; 'reason': str ('' on success)}.
+    """
     tau, tau_mid = point_efforts(robot, sol)
     effort = scheme.effort_ppoly(sol.t, tau, tau_mid)
     N, n = len(sol.t) - 1, robot.n
     t0, h = sol.t[:-1], np.diff(sol.t)
     fd = robot.functions.forward_dynamics.map(N)
+    evals = [0]
+    started = time.perf_counter()
+    max_evals = 12 * max_steps + 2
 
     def rhs(s, y):
+        evals[0] += 1
+        if evals[0] > max_evals:
+            raise _Stop(f"the integration check stopped at its limit of {max_steps} steps")
+        if time.perf_counter() - started > max_wall:
+            raise _Stop(f"the integration check stopped at its time limit of {max_wall:g} s")
         Y = y.reshape(2, N, n)
         t = t0 + s * h
         tq = effort(t)
@@ -64,15 +92,26 @@ def integration_error(robot: Robot, scheme: Scheme, sol: Solution) -> dict[str, 
         return np.concatenate([(Y[1] * h[:, None]).ravel(), (acc * h[:, None]).ravel()])
 
     y0 = np.concatenate([sol.q[:-1].ravel(), sol.qd[:-1].ravel()])
-    out = solve_ivp(rhs, (0.0, 1.0), y0, method="DOP853", rtol=RTOL, atol=ATOL)
+    try:
+        out = solve_ivp(rhs, (0.0, 1.0), y0, method="DOP853", rtol=RTOL, atol=ATOL)
+        reason = "" if out.success else f"the integration check failed: {out.message}"
+    except _Stop as stop:
+        out, reason = None, str(stop)
+    if out is None or not out.success or not np.all(np.isfinite(out.y[:, -1])):
+        reason = reason or "the integration check met a NaN or infinite state"
+        return {"position": np.inf, "velocity": np.inf, "relative": np.inf,
+                "per_interval": np.full(N, np.inf), "success": False, "reason": reason}
     end = out.y[:, -1].reshape(2, N, n)
     err_q = np.abs(end[0] - sol.q[1:])
     err_v = np.abs(end[1] - sol.qd[1:])
     dq = max(float(np.max(np.abs(np.diff(sol.q, axis=0)))), 1e-12)
     vmax = max(float(np.max(np.abs(sol.qd))), 1e-12)
+    per = np.maximum(err_q.max(axis=1) / dq, err_v.max(axis=1) / vmax)
     return {
         "position": float(err_q.max()),
         "velocity": float(err_v.max()),
-        "relative": max(float(err_q.max()) / dq, float(err_v.max()) / vmax),
-        "success": bool(out.success),
+        "relative": float(per.max()),
+        "per_interval": per,
+        "success": True,
+        "reason": "",
     }

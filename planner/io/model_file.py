@@ -18,6 +18,7 @@ from planner.model import (
     Joint,
     JointLimits,
     Payload,
+    COULOMB_WIDTH,
     RobotModel,
     inertia_matrix,
     rpy_matrix,
@@ -141,18 +142,20 @@ def _read_joint(r: Reader) -> Joint:
     _check_inertia(link, inertia)
 
     viscous = coulomb = 0.0
+    width = COULOMB_WIDTH
     fr = r.sub("friction", None)
     if fr is not None:
-        fr.check_keys(("viscous", "coulomb"))
+        fr.check_keys(("viscous", "coulomb", "coulomb_width"))
         viscous = fr.number("viscous", 0.0, nonnegative=True)
         coulomb = fr.number("coulomb", 0.0, nonnegative=True)
+        width = fr.number("coulomb_width", COULOMB_WIDTH, positive=True)
     armature = r.number("armature", 0.0, nonnegative=True)
 
     return Joint(
         name=name, type=jtype, a=a, alpha=alpha, d=d, theta=theta,
         limits=JointLimits(pos[0], pos[1], velocity, acceleration, effort),
         mass=mass, com=com, inertia=inertia,
-        viscous=viscous, coulomb=coulomb, armature=armature,
+        viscous=viscous, coulomb=coulomb, armature=armature, coulomb_width=width,
     )
 
 
@@ -183,7 +186,48 @@ def load_robot(path: str | Path) -> Robot:
     Raises:
         InputError: the file is wrong (the message names file, line and key).
     """
-    return Robot(load_model(path))
+    return checked_robot(load_model(path))
 
 
-__all__ = ["load_model", "load_robot", "read_payload"]
+MASS_SAMPLES = 8  # seeded configurations where the mass matrix is checked
+MASS_CONDITION = 1e-10  # smallest over largest eigenvalue below this: singular
+
+
+def checked_robot(model: RobotModel) -> Robot:
+    """The robot of ``model``, once its mass matrix is found positive definite at the
+    middle of the joint ranges and at seeded random configurations within them.
+
+    A chain whose mass matrix is singular (a joint that moves no mass or inertia, e.g.
+    zero-length links with point masses) has no forward dynamics: no plan of it could be
+    verified.
+
+    Raises:
+        InputError: the mass matrix is singular or not positive definite somewhere; the
+            message names the joint that moves (nearly) nothing there.
+    """
+    robot = Robot(model)
+    lower = np.array([j.limits.lower for j in model.joints])
+    upper = np.array([j.limits.upper for j in model.joints])
+    rng = np.random.default_rng(20261215)
+    configs = [0.5 * (lower + upper)] + [rng.uniform(lower, upper)
+                                         for _ in range(MASS_SAMPLES - 1)]
+    for q in configs:
+        M = robot.mass_matrix(q)
+        if not np.all(np.isfinite(M)):
+            eig, vec = np.array([-np.inf]), np.eye(model.n)[:, :1]
+        else:
+            eig, vec = np.linalg.eigh(M)
+        largest = float(np.max(np.abs(eig))) if np.all(np.isfinite(eig)) else np.inf
+        if not eig[0] > MASS_CONDITION * max(largest, 1e-300):
+            j = int(np.argmax(np.abs(vec[:, 0])))
+            what = "singular" if eig[0] > -1e-12 * largest else "not positive definite"
+            raise InputError(
+                f"the mass matrix is {what} at q = [{', '.join(f'{x:.4g}' for x in q)}] (smallest eigenvalue "
+                f"{eig[0]:.3g}, largest {largest:.3g}): joint '{model.joints[j].name}' moves "
+                "(nearly) no mass or inertia there; give its link a length, a centre of mass "
+                "off its axis, an inertia or an armature",
+                file=model.source or None, key=f"joints[{j}]")
+    return robot
+
+
+__all__ = ["checked_robot", "load_model", "load_robot", "read_payload"]

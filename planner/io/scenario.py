@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from planner.errors import InputError
-from planner.io.model_file import load_model, read_payload
+from planner.io.model_file import checked_robot, load_model, read_payload
 from planner.io.targets import read_path, read_target
 from planner.io.trajectory_files import rows_problem
 from planner.io.yaml_reader import Reader, load_yaml, read_fields, read_value
@@ -161,7 +161,7 @@ def _read_robot(root: Reader, path: Path) -> Robot:
     pay = root.sub("payload", None)
     if pay is not None:
         model = dataclasses.replace(model, payload=read_payload(pay, mass=None))
-    return Robot(model)
+    return checked_robot(model)
 
 
 def _read_name(root: Reader, path: Path) -> str:

@@ -43,11 +43,15 @@ class LimitKind(ABC):
         name: the key of the kind in every record ('velocity', 'clearance', ...).
         per_joint: whether the items are the robot's joints, in model order.
         unit_word: what the usage is a fraction of, for messages ('velocity limit').
+        tolerance: the accepted usage above 1 for this kind, or None for the check's
+            own (:data:`planner.check.TOLERANCE`); the position range sets 0 (a hard
+            stop).
     """
 
     name: str
     per_joint: bool = True
     unit_word: str = "limit"
+    tolerance: float | None = None
 
     def applies(self, ctx: CheckContext) -> bool:
         """Whether this kind has anything to check for ``ctx`` (default: always)."""
