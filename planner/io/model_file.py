@@ -14,11 +14,11 @@ from planner.errors import InputError
 from planner.io.yaml_reader import Reader, load_yaml
 from planner.model import (
     AXES,
+    COULOMB_WIDTH,
     JOINT_TYPES,
     Joint,
     JointLimits,
     Payload,
-    COULOMB_WIDTH,
     RobotModel,
     inertia_matrix,
     rpy_matrix,
@@ -222,8 +222,9 @@ def checked_robot(model: RobotModel) -> Robot:
             j = int(np.argmax(np.abs(vec[:, 0])))
             what = "singular" if eig[0] > -1e-12 * largest else "not positive definite"
             raise InputError(
-                f"the mass matrix is {what} at q = [{', '.join(f'{x:.4g}' for x in q)}] (smallest eigenvalue "
-                f"{eig[0]:.3g}, largest {largest:.3g}): joint '{model.joints[j].name}' moves "
+                f"the mass matrix is {what} at q = [{', '.join(f'{x:.4g}' for x in q)}] "
+                f"(smallest eigenvalue {eig[0]:.3g}, largest {largest:.3g}): joint "
+                f"'{model.joints[j].name}' moves "
                 "(nearly) no mass or inertia there; give its link a length, a centre of mass "
                 "off its axis, an inertia or an armature",
                 file=model.source or None, key=f"joints[{j}]")

@@ -31,8 +31,8 @@ class PositionLimit(LimitKind):
         extreme, where = interval_extremes(grid.trajectory.q_poly, mid)  # (N, n) each
         ue = np.abs(extreme - mid) / half
         k = np.clip(np.rint(where * grid.per_interval).astype(int), 0, grid.per_interval)
-        J, I = np.indices(ue.shape)
-        window[J, k, I] = np.maximum(window[J, k, I], ue)
+        rows, cols = np.indices(ue.shape)
+        window[rows, k, cols] = np.maximum(window[rows, k, cols], ue)
         return window.reshape(u.shape)
 
 
