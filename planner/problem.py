@@ -23,6 +23,7 @@ SCHEMES: tuple[str, ...] = get_args(Scheme)
 METHODS: tuple[str, ...] = get_args(Method)
 MAX_DURATION = 3600.0  # [s]
 MAX_WEIGHT = 1e6  # of an objective term
+MAX_INTERVALS = 2000  # mesh intervals, given or reached by refinement
 
 
 @dataclass(frozen=True, eq=False)
@@ -108,10 +109,19 @@ class CollocationOptions:
         refine_rounds: how many times the NLP may be solved again with tightened bounds
             where a limit is exceeded between collocation points.
         scale_objective: scale the objective to a fixed value at the initial guess.
+        accuracy: the largest accepted local integration error of the planned efforts,
+            relative (``integration_error_relative`` of the verification); above it the
+            mesh is refined where the error is.
+        max_intervals: the most intervals mesh refinement may reach.
+        mesh_rounds: how many times the mesh may be refined (0: never).
     """
 
     scheme: Scheme = option("hermite_simpson", key="collocation.scheme", choices=SCHEMES)
-    intervals: int = option(50, key="collocation.intervals", low=2, high=2000)
+    intervals: int = option(50, key="collocation.intervals", low=2, high=MAX_INTERVALS)
+    accuracy: float = option(1e-3, key="collocation.accuracy", positive=True, high=1.0)
+    max_intervals: int = option(MAX_INTERVALS, key="collocation.max_intervals", low=2,
+                                high=MAX_INTERVALS)
+    mesh_rounds: int = option(6, key="collocation.mesh_rounds", low=0, high=20)
     regularization: float = option(1e-4, nonnegative=True)
     interior_bounds: bool = option(True)
     refine_rounds: int = option(6, low=0, high=100)

@@ -33,6 +33,9 @@ class Status(enum.StrEnum):
       longer than the duration bound).
     - ``LIMITS_BETWEEN_POINTS``: solutions were found, but the check between points
       still failed after the method's re-solves with tightened bounds.
+    - ``INACCURATE``: solutions were found, but their planned efforts did not reproduce
+      the motion within the accuracy asked for (local integration error), even after
+      refining the mesh as far as allowed; or their defects stayed above tolerance.
     - ``UNREACHABLE``: a tool target lies beyond the arm's reach.
     - ``ITERATION_LIMIT``: the solver stopped at its iteration (or time) limit.
     - ``SOLVER_FAILED``: the solver failed for another reason (restoration failed,
@@ -42,6 +45,7 @@ class Status(enum.StrEnum):
     SOLVED = "solved"
     INFEASIBLE = "infeasible"
     LIMITS_BETWEEN_POINTS = "limits_between_points"
+    INACCURATE = "inaccurate"
     UNREACHABLE = "unreachable"
     ITERATION_LIMIT = "iteration_limit"
     SOLVER_FAILED = "solver_failed"
@@ -52,8 +56,9 @@ class PlanResult:
     """What a planning method returns.
 
     Attributes:
-        success: True when the trajectory is a solution that respects every limit
-            (``status`` is ``Status.SOLVED``).
+        success: True when the trajectory is a solution whose every check of the
+            verification passes (``status`` is ``Status.SOLVED``; see
+            ``verification['checks']``).
         status: a :class:`Status` (a plain string of the set is converted).
         message: one sentence for a user: what was done or what failed and why.
         problem: the problem solved.
@@ -112,43 +117,91 @@ class PlanResult:
 # have are None by design (the retiming composes the exact trajectory q(s(t)) of its
 # path: it has no collocation equations to leave defects in and no integration error).
 VERIFICATION_KEYS = (
-    "passed",  # bool: the check between points passed (usage <= 1 + tolerance)
+    "passed",  # bool: every check of 'checks' passes (none 'fail')
+    "checks",  # {positions, limits, defects, accuracy: 'pass' | 'fail' | 'not applicable'}
     "worst_limit_usage",  # float: the worst usage over every kind and item
     "worst_usage",  # {kind: float}: the worst usage per kind of the check
     "per_interval",  # int: the check's grid, per_interval + 1 samples per interval
-    "tolerance",  # float: the accepted usage above 1
+    "tolerance",  # float: the accepted usage above 1 (every kind but the position range)
+    "position_tolerance",  # float: the accepted position usage above 1 (0: a hard stop)
+    "exported_position_usage",  # float | None: worst position usage on the exported rows
     "resolves",  # int: re-solves with tightened bounds
     "max_defect",  # float | None: the largest residual of the scheme's equations
     "max_defect_position",  # float | None [rad or m]
     "max_defect_velocity",  # float | None [rad/s or m/s]
+    "defect_tolerance",  # float | None: the largest accepted defect [rad, m, rad/s, m/s]
     "max_integration_error",  # float | None: local integration error, position [rad or m]
     "max_integration_error_velocity",  # float | None [rad/s or m/s]
     "integration_error_relative",  # float | None
+    "accuracy_tolerance",  # float | None: the largest accepted integration_error_relative
+    "integration_note",  # str | None: why the integration check stopped, '' when it ran
+    "mesh",  # {intervals, min_interval, max_interval [s], refinements} | None
     "regularization",  # float | None: weight of the collocation's smoothing term
     "time",  # float: wall time of the verification [s]
 )
 
+PASS, FAIL, NOT_APPLICABLE = "pass", "fail", "not applicable"
+POSITION_TOLERANCE = 0.0  # a position range is a hard stop
+
+
+def exported_position_usage(trajectory: Trajectory, lower, upper, rate: float) -> float:
+    """The worst position usage over the rows a plan exports at ``rate`` [1/s]: 1 at a
+    bound of ``[lower, upper]`` (each shape (n,)), above 1 outside the range."""
+    import numpy as np
+
+    q = trajectory.sample_uniform(rate).q
+    lower, upper = np.asarray(lower, float), np.asarray(upper, float)
+    mid, half = 0.5 * (upper + lower), 0.5 * (upper - lower)
+    usage = float(np.max(np.abs(q - mid) / half))
+    outside = bool(np.any((q < lower) | (q > upper)))  # exact, whatever the rounding above
+    return max(usage, float(np.nextafter(1.0, 2.0))) if outside else min(usage, 1.0)
+
 
 def verification_record(check: Check, resolves: int, *, time: float = 0.0,
-                        **measured: float | None) -> dict[str, Any]:
+                        **measured: Any) -> dict[str, Any]:
     """The ``verification`` dict of a result whose trajectory ``check`` checked.
+
+    The verdict per check (``checks``): ``positions`` (every position within its range
+    with tolerance 0 on the dense grid, its exact interval extremes and, when given, the
+    exported rows), ``limits`` (the other kinds within ``tolerance``), ``defects``
+    (``max_defect`` at most ``defect_tolerance``), ``accuracy``
+    (``integration_error_relative`` at most ``accuracy_tolerance``); the last two are
+    'not applicable' when their numbers are None (the retiming). ``passed`` is True when
+    none fails.
 
     Args:
         check: the check between points of the final trajectory.
         resolves: the re-solves run with tightened bounds.
         time: the verification's wall time [s].
         measured: the method's further measures, by their keys in
-            :data:`VERIFICATION_KEYS` (defects, integration error, regularization); the
-            ones not given are None.
+            :data:`VERIFICATION_KEYS` (defects, integration error, their tolerances,
+            exported position usage, mesh, regularization); the ones not given are None.
     """
     unknown = set(measured) - set(VERIFICATION_KEYS)
     if unknown:
         raise KeyError(f"not verification keys: {sorted(unknown)}")
     record = dict.fromkeys(VERIFICATION_KEYS)
-    record.update(passed=check.passed, worst_limit_usage=check.worst,
-                  worst_usage=check.worst_usage, per_interval=check.per_interval,
-                  tolerance=check.tolerance, resolves=resolves, time=time, **measured)
+    record.update(worst_limit_usage=check.worst, worst_usage=check.worst_usage,
+                  per_interval=check.per_interval, tolerance=check.tolerance,
+                  position_tolerance=POSITION_TOLERANCE, resolves=resolves, time=time,
+                  **measured)
+
+    def verdict(ok: bool | None) -> str:
+        return NOT_APPLICABLE if ok is None else (PASS if ok else FAIL)
+
+    exported = record["exported_position_usage"]
+    positions = all(check.passed_kind(k) for k in check.window if k == "position") and (
+        exported is None or exported <= 1.0 + POSITION_TOLERANCE)
+    limits = all(check.passed_kind(k) for k in check.window if k != "position")
+    defects = None if record["max_defect"] is None or record["defect_tolerance"] is None \
+        else record["max_defect"] <= record["defect_tolerance"]
+    error, tol = record["integration_error_relative"], record["accuracy_tolerance"]
+    accuracy = None if tol is None else (error is not None and error <= tol)
+    record["checks"] = {"positions": verdict(positions), "limits": verdict(limits),
+                        "defects": verdict(defects), "accuracy": verdict(accuracy)}
+    record["passed"] = FAIL not in record["checks"].values()
     return record
 
 
-__all__ = ["VERIFICATION_KEYS", "PlanResult", "Status", "verification_record"]
+__all__ = ["FAIL", "NOT_APPLICABLE", "PASS", "POSITION_TOLERANCE", "VERIFICATION_KEYS",
+           "PlanResult", "Status", "exported_position_usage", "verification_record"]

@@ -20,6 +20,7 @@ and every IPOPT attempt. Its surface:
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -35,7 +36,7 @@ from planner.collocation.bounds import (
     uniform_fractions,
 )
 from planner.collocation.diagnose import failure_message
-from planner.collocation.guess import default_guess, initial_point, trajectory_guess
+from planner.collocation.guess import Motion, default_guess, initial_point, trajectory_guess
 from planner.collocation.ipopt import SUCCESS, run, solver_for, status_of
 from planner.collocation.nlp import BuiltNLP, build_nlp, is_built, structure_of
 from planner.collocation.settings import setting
@@ -44,7 +45,13 @@ from planner.collocation.validate import validate
 from planner.collocation.verify import defects, integration_error, point_efforts
 from planner.limits import Limits
 from planner.problem import Problem
-from planner.result import PlanResult, Status, verification_record
+from planner.result import (
+    FAIL,
+    PlanResult,
+    Status,
+    exported_position_usage,
+    verification_record,
+)
 from planner.trajectory import Trajectory
 
 
@@ -86,8 +93,11 @@ class CollocationSolve:
     """
 
     def __init__(self, problem: Problem, *, guess: Trajectory | None = None,
-                 progress: Callable[[dict], None] | None = None) -> None:
+                 progress: Callable[[dict], None] | None = None,
+                 mesh: Mesh | None = None, guess_phases: np.ndarray | None = None) -> None:
         validate(problem)
+        self.mesh = mesh
+        self.guess_phases = guess_phases
         self.problem = problem
         self.limits: Limits = problem.limits
         self.guess = guess
@@ -100,12 +110,18 @@ class CollocationSolve:
         self._fractions: np.ndarray | None = None
         self._phase_guess: np.ndarray | None = None
         self._trajectory: Trajectory | None = None
+        self.refinements = 0  # mesh refinements before this object's mesh
+        self.interval_error: np.ndarray | None = None  # per interval, after verify()
+        self.last_check: Check | None = None
 
     # -- the steps ------------------------------------------------------------------
     def build(self) -> BuiltNLP:
         """The NLP of the problem's structure (built once per process and structure),
         with its cold-start IPOPT solver; the limits enforced in full at every point."""
         structure = structure_of(self.problem)
+        if self.mesh is not None:
+            structure = dataclasses.replace(structure,
+                                            phase_intervals=self.mesh.phase_intervals)
         fresh = not is_built(structure)
         t0 = time.perf_counter()
         self.built = build_nlp(structure)
@@ -114,7 +130,8 @@ class CollocationSolve:
             self.build_time = time.perf_counter() - t0
             self.notes += self.built.notes
         self.factors = PointFactors.ones(self.built.layout)
-        self._fractions = uniform_fractions(self.built.layout)
+        self._fractions = uniform_fractions(self.built.layout) if self.mesh is None \
+            else np.asarray(self.mesh.fractions, float)
         return self.built
 
     def attempt(self) -> Attempt:
@@ -124,8 +141,12 @@ class CollocationSolve:
         scales = built.kernels.scales
         previous = self.attempts[-1] if self.attempts else None
         if previous is None:
-            motion = trajectory_guess(self.problem, self.guess) if self.guess is not None \
-                else default_guess(self.problem)
+            if self.guess is not None and self.guess_phases is not None:
+                motion = resampled_guess(self.guess, self.guess_phases)
+            elif self.guess is not None:
+                motion = trajectory_guess(self.problem, self.guess)
+            else:
+                motion = default_guess(self.problem)
             self.notes += motion.notes
             self._phase_guess = motion.phase_durations
             x0 = initial_point(lay, scales, motion, self._fractions)
@@ -203,12 +224,23 @@ class CollocationSolve:
         sol = self.attempts[-1].solution
         d = defects(scheme, sol)
         ie = integration_error(self.problem.robot, scheme, sol)
+        self.interval_error = ie["per_interval"]
         weight = setting(self.problem, "regularization") \
             if self.built.structure.regularized else 0.0
+        lim = self.limits
+        exported = exported_position_usage(self.trajectory, lim.lower, lim.upper,
+                                           self.problem.output_rate)
+        h = np.diff(sol.t)
+        mesh = {"intervals": int(len(h)), "min_interval": float(h.min()),
+                "max_interval": float(h.max()), "refinements": self.refinements}
         measured = dict(max_defect=max(d.values()), max_defect_position=d["q"],
-                        max_defect_velocity=d["qd"], max_integration_error=ie["position"],
+                        max_defect_velocity=d["qd"], defect_tolerance=DEFECT_TOLERANCE,
+                        max_integration_error=ie["position"],
                         max_integration_error_velocity=ie["velocity"],
-                        integration_error_relative=ie["relative"], regularization=weight)
+                        integration_error_relative=ie["relative"],
+                        accuracy_tolerance=self.problem.collocation.accuracy,
+                        integration_note=ie["reason"], exported_position_usage=exported,
+                        mesh=mesh, regularization=weight)
         return verification_record(check, resolves, time=time.perf_counter() - t0, **measured)
 
     def explain_failure(self) -> str:
@@ -217,7 +249,47 @@ class CollocationSolve:
 
     def run(self) -> PlanResult:
         """Build, solve, check between points (tighten and re-solve while it fails),
-        verify: the result, solved or not."""
+        verify; while the accuracy or the check between points fails, refine the mesh
+        where the error is and solve again, warm (see :func:`refined_mesh`): the result,
+        solved or not."""
+        result = self.run_mesh()
+        current = self
+        rounds = setting_or(self.problem, "mesh_rounds")
+        history = [result]
+        while (not result.success and result.status in REFINABLE
+               and current.refinements < rounds and current.trajectory is not None):
+            mesh = refined_mesh(current, result)
+            if mesh is None:
+                result.notes.append(
+                    f"mesh: cannot refine past {current.built.layout.N} intervals "
+                    f"(collocation.max_intervals {self.problem.collocation.max_intervals})")
+                break
+            sol = current.attempts[-1].solution
+            nxt = CollocationSolve(self.problem, guess=current.trajectory,
+                                   progress=self.progress, mesh=mesh,
+                                   guess_phases=sol.durations)
+            nxt.refinements = current.refinements + 1
+            nxt.notes = list(result.notes) + [
+                f"mesh: round {nxt.refinements}, {current.built.layout.N} -> "
+                f"{mesh.intervals} intervals ({why_refined(result)}); solved again from the "
+                "previous solution"]
+            result = nxt.run_mesh()
+            history.append(result)
+            current = nxt
+        if len(history) > 1:
+            result.iterations = sum(r.iterations for r in history)
+            result.build_time = sum(r.build_time for r in history)
+            result.solve_time = sum(r.solve_time for r in history)
+            result.log = "\n".join(r.log for r in history)
+        if result.trajectory is not None and result.verification:
+            m = result.verification["mesh"]
+            result.notes.append(
+                f"mesh: {m['intervals']} intervals after {m['refinements']} refinement(s), "
+                f"interval lengths {m['min_interval']:.4g} to {m['max_interval']:.4g} s")
+        return result
+
+    def run_mesh(self) -> PlanResult:
+        """Build, solve, check between points, verify on this object's mesh only."""
         self.build()
         t_solve = time.perf_counter()
         self.attempt()
@@ -244,20 +316,146 @@ class CollocationSolve:
                               message=self.explain_failure(), trajectory=last, **common)
         check = refinement.check
         traj = self.trajectory
+        record = self.verify(check, refinement.resolves)
+        self.last_check = check
         common.update(trajectory=traj, objective=self.objective_value(att.solution),
-                      limit_usage=check.limit_usage(),
-                      verification=self.verify(check, refinement.resolves))
-        if not refinement.passed:
-            msg = ("the limits could not be met between the collocation points: "
-                   + check.describe() + "; try more intervals")
-            return PlanResult(success=False, status=Status.LIMITS_BETWEEN_POINTS, message=msg,
-                              **common)
+                      limit_usage=check.limit_usage(), verification=record)
+        verdict = record["checks"]
+        if not refinement.passed or verdict["positions"] == FAIL or verdict["limits"] == FAIL:
+            return PlanResult(success=False, status=Status.LIMITS_BETWEEN_POINTS,
+                              message=limits_message(check, record), **common)
+        if verdict["accuracy"] == FAIL or verdict["defects"] == FAIL:
+            return PlanResult(success=False, status=Status.INACCURATE,
+                              message=accuracy_message(record), **common)
         msg = (f"{problem.objective.kind.replace('_', ' ')}: {traj.duration:.6g} s, objective "
                f"{common['objective']:.6g}, {iterations} IPOPT iterations")
         reached = tuple(float(traj.node_times[self.built.layout.target_node(i)])
                         for i in range(len(problem.via) + 1))
         return PlanResult(success=True, status=Status.SOLVED, message=msg,
                           target_times=reached, **common)
+
+
+# Statuses a finer mesh may cure.
+REFINABLE = (Status.INACCURATE, Status.LIMITS_BETWEEN_POINTS)
+DEFECT_TOLERANCE = 1e-6  # largest accepted residual of the scheme's equations [rad, m, /s]
+# The assumed order of the relative local error in the interval length, per scheme (the
+# measured rates are 3 to 4 for Hermite–Simpson, 2 for the trapezoidal rule; lower is
+# the safer guess: more pieces).
+ERROR_ORDER = {"hermite_simpson": 3.0, "trapezoidal": 2.0}
+MAX_SPLIT = 8  # most pieces one interval is split into per round
+
+
+@dataclass(frozen=True)
+class Mesh:
+    """A non-uniform mesh: intervals per phase, and each interval's share of its phase.
+
+    Attributes:
+        phase_intervals: intervals in each phase.
+        fractions: (N,) each interval's share of its phase duration (summing to 1 per
+            phase).
+    """
+
+    phase_intervals: tuple[int, ...]
+    fractions: np.ndarray
+
+    @property
+    def intervals(self) -> int:
+        return int(sum(self.phase_intervals))
+
+
+def setting_or(problem: Problem, name: str):
+    return getattr(problem.collocation, name)
+
+
+def why_refined(result: PlanResult) -> str:
+    v = result.verification
+    if result.status == Status.INACCURATE:
+        return (f"integration error {v['integration_error_relative']:.3g} above "
+                f"{v['accuracy_tolerance']:g}")
+    return "a limit exceeded between points"
+
+
+def limits_message(check: Check, record: dict) -> str:
+    if record["checks"]["positions"] == FAIL and check.passed_kind("position"):
+        return (f"an exported row leaves a position range (usage "
+                f"{record['exported_position_usage']:.9f}, tolerance 0)")
+    return ("the limits could not be met between the collocation points: "
+            + check.describe() + "; try more intervals")
+
+
+def accuracy_message(record: dict) -> str:
+    mesh = record["mesh"]
+    where = f" on {mesh['intervals']} intervals after {mesh['refinements']} mesh refinement(s)"
+    if record["integration_note"]:
+        return f"the accuracy could not be verified: {record['integration_note']}{where}"
+    if record["checks"]["accuracy"] == FAIL:
+        return (f"the planned efforts do not reproduce the motion accurately enough: local "
+                f"integration error {record['integration_error_relative']:.3g} (relative), "
+                f"tolerance {record['accuracy_tolerance']:g} (collocation.accuracy){where}; "
+                "allow more intervals or mesh rounds, or a larger collocation.accuracy")
+    return (f"the collocation equations are not met: largest defect "
+            f"{record['max_defect']:.3g} above {record['defect_tolerance']:g}")
+
+
+def refined_mesh(solve: CollocationSolve, result: PlanResult) -> Mesh | None:
+    """The mesh of ``solve`` with its worst intervals split.
+
+    An interval whose relative integration error ``e`` exceeds the tolerance ``A`` is
+    split into ``ceil((e / (A / 2)) ** (1 / order))`` equal pieces (2 to
+    :data:`MAX_SPLIT`); an interval where the check between points found a limit
+    exceeded is split in two. The worst intervals go first when
+    ``collocation.max_intervals`` caps the total. None when nothing can be split.
+    """
+    lay = solve.built.layout
+    opts = solve.problem.collocation
+    N = lay.N
+    pieces = np.ones(N, int)
+    err = getattr(solve, "interval_error", None)
+    order = ERROR_ORDER.get(opts.scheme, 2.0)
+    if err is not None and result.verification.get("checks", {}).get("accuracy") == FAIL:
+        e = np.where(np.isfinite(err), err, 1e6)
+        over = e > opts.accuracy
+        want = np.ceil((e / (0.5 * opts.accuracy)) ** (1.0 / order))
+        pieces = np.where(over, np.clip(want, 2, MAX_SPLIT), 1).astype(int)
+        if not np.isfinite(err).all():  # the integrator stopped: split everywhere
+            pieces[:] = 2
+    check = getattr(solve, "last_check", None)
+    if check is not None:
+        for kind in check.window:
+            if not check.passed_kind(kind):
+                bad = np.any(check.over(kind), axis=1)
+                pieces = np.where(bad, np.maximum(pieces, 2), pieces)
+    room = opts.max_intervals - N
+    extra = pieces - 1
+    if room <= 0 or not extra.any():
+        return None
+    if extra.sum() > room:  # the worst intervals first
+        score = np.where(np.isfinite(err), err, 1e6) if err is not None else extra.astype(float)
+        keep = np.zeros(N, int)
+        for j in np.argsort(-score, kind="stable"):
+            take = min(extra[j], room - keep.sum())
+            keep[j] = take
+            if keep.sum() >= room:
+                break
+        extra = keep
+        pieces = extra + 1
+    w = np.repeat(solve._fractions / pieces, pieces)
+    phase_of = np.repeat(lay.phase_of, pieces)
+    counts = tuple(int(c) for c in np.bincount(phase_of, minlength=lay.P))
+    return Mesh(counts, w)
+
+
+def resampled_guess(traj: Trajectory, phase_durations: np.ndarray) -> Motion:
+    """A solved trajectory as the guess on a finer mesh of the same phases: its phase
+    durations, and its interpolant sampled at the new points."""
+    def sample(t: np.ndarray):
+        s = traj.evaluate(np.clip(np.asarray(t, float), 0.0, traj.duration))
+        return s.q, s.qd, s.qdd
+
+    pts = traj.evaluate(np.concatenate([[0.0], np.cumsum(phase_durations)])
+                        .clip(0.0, traj.duration)).q
+    return Motion(np.asarray(phase_durations, float), sample, pts,
+                  ["guess: the previous mesh's solution"])
 
 
 def slowed_start(sol: Solution, factors: PointFactors, limits: Limits,

@@ -33,7 +33,7 @@ import numpy as np
 from planner.check import MARGIN, PER_INTERVAL, Check, check_and_resolve, kind
 from planner.limits import Limits
 from planner.problem import Problem
-from planner.result import PlanResult, Status, verification_record
+from planner.result import PlanResult, Status, exported_position_usage, verification_record
 from planner.retime.coefficients import PathCoefficients, build_rows, compute_coefficients
 from planner.retime.diagnose import end_speed_failure, explain
 from planner.retime.path import JointPath, make_gridpoints, position_range_failure
@@ -178,8 +178,12 @@ class RetimeSolve:
     def verify(self, check: Check, resolves: int) -> dict:
         """The verification record: the check between points; defects, integration
         error and regularization are None (the trajectory is the exact composition of
-        the path with the timing)."""
-        return verification_record(check, resolves)
+        the path with the timing); the position range is checked on the exported rows
+        too."""
+        lim = self.limits
+        exported = exported_position_usage(self.trajectory, lim.lower, lim.upper,
+                                           self.problem.output_rate)
+        return verification_record(check, resolves, exported_position_usage=exported)
 
     def explain_failure(self) -> str:
         return self.failure
@@ -204,7 +208,7 @@ class RetimeSolve:
                       limit_usage=check.limit_usage(),
                       verification=self.verify(check, refinement.resolves),
                       notes=self.notes + [self._summary()] + refinement.notes)
-        if not refinement.passed:
+        if not refinement.passed or not common["verification"]["passed"]:
             return PlanResult(
                 success=False, status=Status.LIMITS_BETWEEN_POINTS,
                 message=(f"the retimed path still exceeds a limit between gridpoints after "
