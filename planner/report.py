@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from planner.check import format_usage
 from planner.limits import KINDS
 from planner.result import PlanResult
 from planner.trajectory import LimitUsage
@@ -49,13 +50,48 @@ def summary_text(result: PlanResult, usage: LimitUsage | None = None) -> str:
         lines.extend(usage_table(usage, p.robot.joint_names))
     if result.verification:
         lines.append("")
+        lines.extend(certificate_lines(result.verification))
+        lines.append("")
         lines.append("verification:")
-        lines.extend(f"  {k}: {_fmt(v)}" for k, v in result.verification.items())
+        lines.extend(f"  {k}: {_fmt(v, k)}" for k, v in result.verification.items())
     if result.notes:
         lines.append("")
         lines.append("notes:")
         lines.extend(f"  - {n}" for n in result.notes)
     return "\n".join(lines)
+
+
+def certificate_lines(v: dict[str, Any]) -> list[str]:
+    """The verdict of each check of the verification, in words, with its numbers and
+    tolerances (the same numbers as the table and the record)."""
+    checks = v.get("checks") or {}
+    if not checks:
+        return []
+    worst = v.get("worst_usage") or {}
+    others = [u for k, u in worst.items() if k != "position"]
+    exported = v.get("exported_position_usage")
+    detail = {
+        "positions": f"worst usage {format_usage(worst.get('position', 0.0))} on the grid "
+                     "and at the interval extremes"
+                     + ("" if exported is None else
+                        f", {format_usage(exported)} on the exported rows")
+                     + f", accepted at most 1 (tolerance {v.get('position_tolerance', 0):g})",
+        "limits": f"worst usage {format_usage(max(others, default=0.0))}, accepted at most "
+                  f"1 + {v.get('tolerance', 0):g}",
+        "defects": "" if v.get("max_defect") is None else
+                   f"largest {v['max_defect']:.3g}, accepted at most {v['defect_tolerance']:g}",
+        "accuracy": "" if v.get("accuracy_tolerance") is None else
+                    (f"integration error {v['integration_error_relative']:.4g} (relative), "
+                     f"accepted at most {v['accuracy_tolerance']:g}"
+                     + (f": {v['integration_note']}" if v.get("integration_note") else "")),
+    }
+    verdict = "PASSED" if v.get("passed") else "FAILED"
+    lines = [f"certificate: {verdict} "
+             f"({', '.join(f'{k} {w}' for k, w in checks.items())})"]
+    for key, word in checks.items():
+        text = detail.get(key, "")
+        lines.append(f"  {key}: {word}" + (f" ({text})" if text else ""))
+    return lines
 
 
 def baseline_line(baseline: dict[str, Any]) -> str:
@@ -74,7 +110,8 @@ def usage_table(usage: LimitUsage, joint_names: tuple[str, ...]) -> list[str]:
     """Rows of the worst usage per joint and limit, as fractions of the limit."""
     worst = usage.worst_per_joint
     kinds = usage.worst_kind_per_joint()
-    rows = [[name, *(f"{usage.usage[k][j]:.4f}" for k in KINDS), f"{worst[j]:.4f}", kinds[j]]
+    rows = [[name, *(format_usage(usage.usage[k][j]) for k in KINDS), format_usage(worst[j]),
+             kinds[j]]
             for j, name in enumerate(joint_names)]
     table = format_table(["joint", *KINDS, "worst", "binding"], rows,
                          align="l" + "r" * (len(KINDS) + 1) + "l")
@@ -115,15 +152,18 @@ def format_table(header: list[str], rows: list[list[str]], align: str, gap: int 
     return lines
 
 
-def _fmt(value: Any) -> str:
+USAGE_KEYS = ("worst_limit_usage", "worst_usage", "exported_position_usage")
+
+
+def _fmt(value: Any, key: str = "") -> str:
     if isinstance(value, bool) or value is None:
         return str(value)
     if isinstance(value, (int, np.integer)):
         return str(int(value))
     if isinstance(value, (float, np.floating)):
-        return f"{float(value):.4g}"
+        return format_usage(float(value)) if key in USAGE_KEYS else f"{float(value):.6g}"
     if isinstance(value, dict):
-        return ", ".join(f"{k} {_fmt(v)}" for k, v in value.items())
+        return ", ".join(f"{k} {_fmt(v, key)}" for k, v in value.items())
     if isinstance(value, (list, tuple, np.ndarray)):
         arr = np.asarray(value)
         if arr.dtype.kind in "fiu":
@@ -249,5 +289,5 @@ def _bounds(bound: Any, j: int) -> tuple[float, float]:
     return -float(bound[j]), float(bound[j])
 
 
-__all__ = ["baseline_line", "display_width", "format_table", "summary_text", "usage_table",
-           "write_figure"]
+__all__ = ["baseline_line", "certificate_lines", "display_width", "format_table",
+           "summary_text", "usage_table", "write_figure"]

@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 from test_cli_text import ragged_columns
 
 from planner.cli import main
-from planner.collocation import compiled
+from planner.collocation.nlp import compiled
 from planner.model import load_model
 from planner.report import display_width, font_families, use_drawable_fonts
 

@@ -52,7 +52,8 @@ def test_the_status_set_is_closed(chula2):
         PlanResult(success=False, status="failed", message="", problem=problem,
                    method="collocation")
     assert {s.value for s in Status} == {"solved", "infeasible", "limits_between_points",
-                                         "unreachable", "iteration_limit", "solver_failed"}
+                                         "inaccurate", "unreachable", "iteration_limit",
+                                         "solver_failed"}
     assert set(METHODS) == {"collocation", "retime"}
 
 

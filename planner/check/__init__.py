@@ -69,9 +69,11 @@ from planner.check.usage import (
     LimitUsage,
     check_trajectory,
     compute_limit_usage,
+    format_usage,
 )
 
 __all__ = ["JOINT_KINDS", "MARGIN", "PER_INTERVAL", "TOLERANCE", "Check", "CheckContext",
            "DenseGrid", "LimitKind", "LimitUsage", "Refinement", "Resolvable",
            "check_and_resolve", "check_trajectory", "compute_limit_usage", "dense_grid",
+           "format_usage",
            "kind", "register", "registered"]

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol
 
-from planner.check.usage import PER_INTERVAL, TOLERANCE, Check, check_trajectory
+from planner.check.usage import PER_INTERVAL, TOLERANCE, Check, check_trajectory, format_usage
 
 if TYPE_CHECKING:
     from planner.limits import Limits
@@ -70,7 +70,8 @@ def check_and_resolve(method: Resolvable, max_resolves: int, *,
         if check.passed:
             if r:
                 notes.append(f"limits between points: met after {r} re-solve(s), worst usage "
-                             f"{check.worst:.5f} at {per_interval} samples per interval")
+                             f"{format_usage(check.worst)} on the grid of {per_interval} steps per "
+                             "interval")
             return Refinement(check, True, r, notes=notes)
         if r == max_resolves:
             notes.append(f"limits between points: still exceeded after {r} re-solves "

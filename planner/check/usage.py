@@ -20,6 +20,15 @@ TOLERANCE = 1e-3  # accepted usage above 1 (0.1 %)
 MARGIN = 2e-4  # a tightening aims this far below the limit
 
 
+def format_usage(u: float) -> str:
+    """A usage as printed everywhere (report, messages, notes): six decimals, and the
+    excess written out when a value above 1 would round to 1.000000."""
+    text = f"{u:.6f}"
+    if u > 1.0 and text == "1.000000":
+        return f"1 + {u - 1.0:.2e}"
+    return text
+
+
 @dataclass(frozen=True, eq=False)
 class LimitUsage:
     """How close each joint comes to each joint limit, as a fraction of the limit
@@ -156,10 +165,11 @@ class Check:
         return best
 
     def describe(self) -> str:
-        """'effort of q2 at 0.312 s: 1.0034' for the worst entry (usage with 7 digits
-        after the point, so that an excess over a zero tolerance shows)."""
+        """'effort of q2 at 0.312 s: 1.003400' for the worst entry (see
+        :func:`format_usage`)."""
         kind, j, i, u = self.worst_entry()
-        return f"{kind} of {self.items[kind][i]} at {self.at_time(kind)[j, i]:.4g} s: {u:.7f}"
+        return (f"{kind} of {self.items[kind][i]} at {self.at_time(kind)[j, i]:.4g} s: "
+                f"{format_usage(u)}")
 
     def limit_usage(self) -> LimitUsage:
         """The joint kinds reduced per joint (the report's and the files' figure)."""

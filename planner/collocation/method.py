@@ -281,6 +281,11 @@ class CollocationSolve:
             result.build_time = sum(r.build_time for r in history)
             result.solve_time = sum(r.solve_time for r in history)
             result.log = "\n".join(r.log for r in history)
+            if result.success:
+                result.message = (f"{self.problem.objective.kind.replace('_', ' ')}: "
+                                  f"{result.duration:.6g} s, objective {result.objective:.6g}, "
+                                  f"{result.iterations} IPOPT iterations over "
+                                  f"{len(history)} meshes")
         if result.trajectory is not None and result.verification:
             m = result.verification["mesh"]
             result.notes.append(
