@@ -49,6 +49,39 @@ def gravity_overloads(problem: Problem) -> list[str]:
     return out
 
 
+OUT_OF_REACH = "is out of reach within the joint ranges"  # the phrase of that diagnosis
+IK_REACHED = 1e-6  # an IK residual below this [m, plus the axis error] reaches the target
+
+
+def ik_reaches(problem: Problem, target: ToolTarget, reference: np.ndarray
+               ) -> tuple[bool, float]:
+    """Whether inverse kinematics alone, within the joint ranges, reaches ``target``
+    (from ``reference`` and seeded starts), and its residual [m, plus the axis error]."""
+    from planner.collocation.ik import solve_ik
+
+    lim = problem.limits
+    _, err = solve_ik(problem.robot, target, np.clip(reference, lim.lower, lim.upper),
+                      lim.lower, lim.upper, tries=12)
+    return err < IK_REACHED, err
+
+
+def reach_sentence(problem: Problem, target: ToolTarget, which: str, q: np.ndarray,
+                   dist: float) -> str:
+    """Why the solve's last iterate missed a tool target: out of reach (inverse
+    kinematics alone cannot reach it within the joint ranges), or reachable and the
+    solver did not converge."""
+    where = (f"the tool target of the {which} at {np.round(target.position, 4).tolist()} m"
+             + ("" if target.axis is None else
+                f" with axis {np.round(target.axis, 4).tolist()}"))
+    reached, err = ik_reaches(problem, target, q)
+    if not reached:
+        return (f"{where} {OUT_OF_REACH}: inverse kinematics gets "
+                f"no closer than {err:.3g} (m, plus the axis error)")
+    return (f"{where} is reachable (inverse kinematics reaches it within the joint ranges), "
+            f"but the solver did not converge to a motion that ends there (closest "
+            f"{dist:.3g} m)")
+
+
 def failure_message(problem: Problem, built: BuiltNLP, attempt: Attempt) -> str:
     """One sentence (or two) on why the solve ``attempt`` failed."""
     status, g, numeric, sol = attempt.status, attempt.g, attempt.numeric, attempt.solution
@@ -62,9 +95,7 @@ def failure_message(problem: Problem, built: BuiltNLP, attempt: Attempt) -> str:
             dist = float(np.linalg.norm(robot.fk(q)[:3, 3] - target.position))
             if dist > 1e-4:
                 which = "goal" if i == len(problem.via) else f"via point {i + 1}"
-                reasons.append(f"the tool target of the {which} at "
-                               f"{np.round(target.position, 4).tolist()} m was not reached "
-                               f"(closest {dist:.3g} m); it may be out of reach")
+                reasons.append(reach_sentence(problem, target, which, q, dist))
     if not reasons:
         worst = worst_violation(problem, built, g, numeric, sol)
         if worst:

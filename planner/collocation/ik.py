@@ -14,11 +14,13 @@ import numpy as np
 
 from planner import caches
 from planner.collocation.bounds import axis_frame
+from planner.collocation.ipopt import native_output_captured
 from planner.dynamics import tool_transform_expr
 from planner.model import RobotModel
 from planner.problem import ToolTarget
 from planner.robot import Robot
 
+IK_OUTPUT: list[str] = []  # what the IK's CasADi and IPOPT printed (not the terminal)
 _OPTIONS = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
             "ipopt.tol": 1e-10, "ipopt.max_iter": 200}
 
@@ -72,7 +74,9 @@ def solve_ik(robot: Robot, target: ToolTarget, reference: np.ndarray,
     starts += [rng.uniform(lower, upper) for _ in range(max(tries - 2, 0))]
     best, best_err = starts[0], np.inf
     for x0 in starts[:tries]:
-        sol = solver(x0=x0, p=p, lbx=lower, ubx=upper, lbg=lbg, ubg=ubg)
+        with native_output_captured(IK_OUTPUT):
+            sol = solver(x0=x0, p=p, lbx=lower, ubx=upper, lbg=lbg, ubg=ubg)
+        del IK_OUTPUT[:-20]  # keep the last few
         q = np.array(sol["x"]).ravel()
         err = ik_error(robot, q, target)
         if err < best_err - 1e-12:

@@ -9,8 +9,10 @@ nothing unless a ``progress`` callable is set for the solve.
 from __future__ import annotations
 
 import atexit
+import contextlib
 import os
 import shutil
+import sys
 import tempfile
 import time
 from collections.abc import Callable
@@ -72,6 +74,34 @@ WARM_OPTIONS = {
 }
 
 _LOG_DIR: list[Path] = []
+
+
+@contextlib.contextmanager
+def native_output_captured(sink: list[str]):
+    """Send what C code (CasADi's warnings, IPOPT's banner) writes to the process's
+    stdout and stderr into ``sink`` (one text appended on exit) instead of the
+    terminal."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    with tempfile.TemporaryFile(mode="w+b") as tmp:
+        saved = [os.dup(1), os.dup(2)]
+        try:
+            os.dup2(tmp.fileno(), 1)
+            os.dup2(tmp.fileno(), 2)
+            yield sink
+        finally:
+            try:
+                sys.stdout.flush()
+                sys.stderr.flush()
+            finally:
+                os.dup2(saved[0], 1)
+                os.dup2(saved[1], 2)
+                os.close(saved[0])
+                os.close(saved[1])
+            tmp.seek(0)
+            text = tmp.read().decode("utf-8", "replace")
+            if text.strip():
+                sink.append(text)
 
 
 def _log_dir() -> Path:
@@ -185,13 +215,17 @@ def run(built: BuiltNLP, warm: bool, args: dict, progress=None, objective_scale:
     cb.start(progress, (args["lbx"], args["ubx"], args["lbg"], args["ubg"]), args["p"],
              objective_scale)
     t0 = time.perf_counter()
+    native: list[str] = []
     try:
-        sol = solver(**args)
+        with native_output_captured(native):
+            sol = solver(**args)
     finally:
         cb.target = None
     elapsed = time.perf_counter() - t0
     with open(path, encoding="utf-8", errors="replace") as fh:
         fh.seek(offset)
         log = fh.read()
+    if native:
+        log += "\n--- printed by CasADi or IPOPT during this solve ---\n" + "".join(native)
     out = {k: np.array(v).ravel() for k, v in sol.items()}
     return out, dict(solver.stats()), log, elapsed

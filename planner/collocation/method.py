@@ -35,7 +35,7 @@ from planner.collocation.bounds import (
     objective_scale,
     uniform_fractions,
 )
-from planner.collocation.diagnose import failure_message
+from planner.collocation.diagnose import OUT_OF_REACH, failure_message
 from planner.collocation.guess import Motion, default_guess, initial_point, trajectory_guess
 from planner.collocation.ipopt import SUCCESS, run, solver_for, status_of
 from planner.collocation.nlp import BuiltNLP, build_nlp, is_built, structure_of
@@ -317,8 +317,10 @@ class CollocationSolve:
                       notes=self.notes, solver_status=att.status)
         if not att.success:
             last = to_trajectory(problem.robot, scheme, att.solution)
-            return PlanResult(success=False, status=status_of(att.status),
-                              message=self.explain_failure(), trajectory=last, **common)
+            message = self.explain_failure()
+            status = Status.UNREACHABLE if OUT_OF_REACH in message else status_of(att.status)
+            return PlanResult(success=False, status=status, message=message, trajectory=last,
+                              **common)
         check = refinement.check
         traj = self.trajectory
         record = self.verify(check, refinement.resolves)
