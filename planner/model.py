@@ -18,7 +18,7 @@ JOINT_TYPES = ("revolute", "prismatic")
 AXES = ("x", "y", "z", "-x", "-y", "-z")
 # Coulomb friction's sign(qd) is smoothed as tanh(qd / w) with this default width w
 # [rad/s or m/s]: 99 % of the friction at 2.6 w (see docs/model-format.md).
-COULOMB_WIDTH = 0.01
+COULOMB_WIDTH = 0.05
 
 
 @dataclass(frozen=True)

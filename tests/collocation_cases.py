@@ -27,10 +27,12 @@ OBJECTIVES = {
 
 def reference_problem(robot: Robot, scheme: str, intervals: int,
                       objective: str = "minimum_time", **changes) -> Problem:
-    """The reference motion (Q_START to Q_GOAL at rest) with the given objective."""
+    """The reference motion (Q_START to Q_GOAL at rest) with the given objective, on the
+    given mesh as it is (accuracy 1: these cases test the schemes on fixed small meshes;
+    mesh refinement has its own tests in test_certificate.py)."""
     obj, duration = OBJECTIVES[objective]
     kw = dict(objective=obj, duration=duration,
-              collocation=CollocationOptions(scheme=scheme, intervals=intervals))
+              collocation=CollocationOptions(scheme=scheme, intervals=intervals, accuracy=1.0))
     kw.update(changes)
     return Problem(robot, JointTarget(Q_START), JointTarget(Q_GOAL), **kw)
 

@@ -75,8 +75,9 @@ def reach_sentence(problem: Problem, target: ToolTarget, which: str, q: np.ndarr
                 f" with axis {np.round(target.axis, 4).tolist()}"))
     reached, err = ik_reaches(problem, target, q)
     if not reached:
-        return (f"{where} {OUT_OF_REACH}: inverse kinematics gets "
-                f"no closer than {err:.3g} (m, plus the axis error)")
+        unit = "m" if target.axis is None else "m, plus the axis error"
+        return (f"{where} {OUT_OF_REACH}: inverse kinematics gets no closer than "
+                f"{err:.3g} ({unit})")
     return (f"{where} is reachable (inverse kinematics reaches it within the joint ranges), "
             f"but the solver did not converge to a motion that ends there (closest "
             f"{dist:.3g} m)")

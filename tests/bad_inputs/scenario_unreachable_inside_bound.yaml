@@ -1,6 +1,6 @@
 # expect: 3
 # message: tool target
-# message: not reached
+# message: out of reach within the joint ranges
 # The tool point is 0.92 m from the base: inside the quick bound (1.08 m, the sum of
 # the link offsets) but beyond what the arm reaches (about 0.75 m), so only the
 # solver can tell.
