@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import atexit
 import contextlib
+import io
 import os
 import shutil
 import sys
@@ -78,17 +79,19 @@ _LOG_DIR: list[Path] = []
 
 @contextlib.contextmanager
 def native_output_captured(sink: list[str]):
-    """Send what C code (CasADi's warnings, IPOPT's banner) writes to the process's
-    stdout and stderr into ``sink`` (one text appended on exit) instead of the
-    terminal."""
+    """Send what CasADi and IPOPT print (CasADi's warnings go through Python's
+    ``sys.stdout``/``sys.stderr``, C code writes to file descriptors 1 and 2) into
+    ``sink`` (one text appended on exit) instead of the terminal."""
     sys.stdout.flush()
     sys.stderr.flush()
+    text_io = io.StringIO()
     with tempfile.TemporaryFile(mode="w+b") as tmp:
         saved = [os.dup(1), os.dup(2)]
         try:
             os.dup2(tmp.fileno(), 1)
             os.dup2(tmp.fileno(), 2)
-            yield sink
+            with contextlib.redirect_stdout(text_io), contextlib.redirect_stderr(text_io):
+                yield sink
         finally:
             try:
                 sys.stdout.flush()
@@ -99,7 +102,7 @@ def native_output_captured(sink: list[str]):
                 os.close(saved[0])
                 os.close(saved[1])
             tmp.seek(0)
-            text = tmp.read().decode("utf-8", "replace")
+            text = text_io.getvalue() + tmp.read().decode("utf-8", "replace")
             if text.strip():
                 sink.append(text)
 

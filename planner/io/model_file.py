@@ -220,7 +220,8 @@ def checked_robot(model: RobotModel) -> Robot:
         largest = float(np.max(np.abs(eig))) if np.all(np.isfinite(eig)) else np.inf
         if not eig[0] > MASS_CONDITION * max(largest, 1e-300):
             j = int(np.argmax(np.abs(vec[:, 0])))
-            what = "singular" if eig[0] > -1e-12 * largest else "not positive definite"
+            what = "singular" if eig[0] >= -1e-9 * max(largest, 1e-300) \
+                else "not positive definite"
             raise InputError(
                 f"the mass matrix is {what} at q = [{', '.join(f'{x:.4g}' for x in q)}] "
                 f"(smallest eigenvalue {eig[0]:.3g}, largest {largest:.3g}): joint "
