@@ -79,7 +79,7 @@ def test_a_goal_on_a_joint_bound_exports_rows_within_every_range(chula2, tmp_pat
     rows = list(csv.reader(open(tmp_path / "out" / "trajectory.csv")))
     data = np.array(rows[1:], float)
     names = rows[0]
-    for j, joint in enumerate(lim):
+    for joint in lim:
         col = data[:, names.index(f"pos_{joint.name}")]
         assert col.min() >= joint.limits.lower and col.max() <= joint.limits.upper, joint.name
 
