@@ -65,7 +65,9 @@ class PointFactors:
             if not np.any(over):
                 continue
             u = check.usage(name)
-            new = between_points.kind(name).tightened(check.at_samples(name, points), u, margin)
+            with np.errstate(divide="ignore", invalid="ignore"):  # only entries over 1 are used
+                new = between_points.kind(name).tightened(check.at_samples(name, points), u,
+                                                          margin)
             node = self.node[name]
             for j, i in zip(*np.nonzero(over), strict=True):
                 node[j, i] = min(node[j, i], new[j, i])
