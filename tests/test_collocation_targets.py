@@ -44,7 +44,7 @@ def targets(chula2, oracle):
     axis = rotation @ chula2.model.tool_axis_vector
     out = {"position": position, "axis": axis}
     for scheme in SCHEMES:
-        co = CollocationOptions(scheme=scheme, intervals=40)
+        co = CollocationOptions(scheme=scheme, intervals=40, accuracy=1.0)  # the mesh as given
         out["tool", scheme] = solve(Problem(chula2, JointTarget(Q_START),
                                             ToolTarget(position), collocation=co))
         out["tool_axis", scheme] = solve(Problem(chula2, JointTarget(Q_START),

@@ -1,0 +1,85 @@
+"""Adaptive mesh refinement against uniform meshes, on the reference problem.
+
+For each way of planning the reference problem (Chula 2, minimum time,
+Hermite–Simpson): uniform meshes accepted as they are (``accuracy`` 1, no refinement)
+and refined plans started from a coarse mesh with the default accuracy (1e-3) and a
+stricter one (1e-4). Each row: final intervals, wall time (build and solve, the NLP of
+each mesh size built fresh in this process except where noted), local integration error
+(relative), and the distance of the minimum time from the mesh-converged optimum
+0.620196 s. Times are also given as ratios to the uniform 50-interval plan of the same
+run (the machine is shared: ratios travel better than seconds).
+
+Run: ``.venv/bin/python benchmarks/bench_refine.py`` (prints a Markdown section).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import platform
+import subprocess
+import time
+from pathlib import Path
+
+import planner
+from planner.collocation import clear_cache
+
+ROOT = Path(__file__).resolve().parents[1]
+OPTIMUM = 0.620196  # [s], the reference problem's minimum time converged in the mesh
+
+
+def run(problem, **options):
+    p = dataclasses.replace(problem, collocation=dataclasses.replace(problem.collocation,
+                                                                     **options))
+    t0 = time.perf_counter()
+    r = planner.plan(p)
+    wall = time.perf_counter() - t0
+    v = r.verification
+    return dict(success=r.success, intervals=r.intervals, wall=wall,
+                error=v.get("integration_error_relative"), duration=r.duration,
+                refinements=(v.get("mesh") or {}).get("refinements"),
+                min_h=(v.get("mesh") or {}).get("min_interval"),
+                max_h=(v.get("mesh") or {}).get("max_interval"))
+
+
+def main() -> None:
+    problem = planner.load_scenario(ROOT / "scenarios" / "reference.yaml")
+    planner.plan(dataclasses.replace(problem, collocation=dataclasses.replace(
+        problem.collocation, intervals=8, accuracy=1.0)))  # compile/load the kernels once
+    rows = []
+    for n in (10, 20, 30, 50, 80, 120):
+        rows.append((f"uniform {n}", run(problem, intervals=n, accuracy=1.0, mesh_rounds=0)))
+    for n in (2, 5, 10):
+        rows.append((f"refined from {n}, accuracy 1e-3", run(problem, intervals=n)))
+    for n in (5, 20):
+        rows.append((f"refined from {n}, accuracy 1e-4", run(problem, intervals=n,
+                                                               accuracy=1e-4)))
+    clear_cache()
+    ref = next(r for name, r in rows if name == "uniform 50")["wall"]
+    load = os.getloadavg()
+    cpu = next((line.split(":", 1)[1].strip() for line in
+                Path("/proc/cpuinfo").read_text().splitlines()
+                if line.startswith("model name")), platform.processor())
+    commit = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
+                            capture_output=True, text=True).stdout.strip()
+    print("<!-- bench_refine:start -->")
+    print("## Mesh refinement against uniform meshes (`benchmarks/bench_refine.py`)\n")
+    print(f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; {cpu}, {os.cpu_count()} "
+          f"cores, shared with other work (load average {load[0]:.2f}, {load[1]:.2f}, "
+          f"{load[2]:.2f} at the end); commit {commit}. Reference problem, minimum time, "
+          "Hermite–Simpson; one run each; the NLP of every mesh size is built in the run "
+          "(kernels loaded from the disk cache).\n")
+    print("| plan | success | intervals | min/max interval [ms] | integration error | "
+          "duration [s] | from optimum | wall [s] | ratio to uniform 50 |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|")
+    for name, r in rows:
+        d = r["duration"]
+        print(f"| {name} | {r['success']} | {r['intervals']} | "
+              f"{1e3 * r['min_h']:.3g} / {1e3 * r['max_h']:.3g} | {r['error']:.3g} | "
+              f"{d:.6f} | {100 * (d - OPTIMUM) / OPTIMUM:+.3f} % | {r['wall']:.2f} | "
+              f"{r['wall'] / ref:.2f} |")
+    print("<!-- bench_refine:end -->")
+
+
+if __name__ == "__main__":
+    main()
