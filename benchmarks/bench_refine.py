@@ -4,7 +4,7 @@ For each way of planning the reference problem (Chula 2, minimum time,
 Hermite–Simpson): uniform meshes accepted as they are (``accuracy`` 1, no refinement)
 and refined plans started from a coarse mesh with the default accuracy (1e-3) and a
 stricter one (1e-4). Each row: final intervals, wall time (build and solve, the NLP of
-each mesh size built fresh in this process except where noted), local integration error
+each mesh size built once in the process and reused by later rows), local integration error
 (relative), and the distance of the minimum time from the mesh-converged optimum
 0.620196 s. Times are also given as ratios to the uniform 50-interval plan of the same
 run (the machine is shared: ratios travel better than seconds).
@@ -67,8 +67,8 @@ def main() -> None:
     print(f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; {cpu}, {os.cpu_count()} "
           f"cores, shared with other work (load average {load[0]:.2f}, {load[1]:.2f}, "
           f"{load[2]:.2f} at the end); commit {commit}. Reference problem, minimum time, "
-          "Hermite–Simpson; one run each; the NLP of every mesh size is built in the run "
-          "(kernels loaded from the disk cache).\n")
+          "Hermite–Simpson; one run each, in this order; kernels from the disk cache, each "
+          "mesh size's NLP built once in the run and reused by later rows.\n")
     print("| plan | success | intervals | min/max interval [ms] | integration error | "
           "duration [s] | from optimum | wall [s] | ratio to uniform 50 |")
     print("|---|---|---:|---:|---:|---:|---:|---:|---:|")
