@@ -74,7 +74,8 @@ def duration_hint(problem: Problem, solve: Callable[..., PlanResult],
     fails, plan the fastest motion without it: if that one takes longer, the duration is
     what makes the problem infeasible, and the hint says so."""
     if problem.method != "collocation" or problem.duration is None \
-            or failed.status == Status.LIMITS_BETWEEN_POINTS:
+            or failed.status in (Status.LIMITS_BETWEEN_POINTS, Status.INACCURATE,
+                                 Status.UNREACHABLE):
         return ""
     free = dataclasses.replace(problem, duration=None, objective=Objective.minimum_time())
     fastest = solve(free)
