@@ -35,13 +35,15 @@ def oracle(robot: Robot):
 
 
 def pin_rnea(robot: Robot, q, qd, qdd) -> np.ndarray:
-    """Pinocchio's rnea plus the closed-form friction ``V qd + Fc sign(qd)``, (N, n)."""
+    """Pinocchio's rnea plus the closed-form friction ``V qd + Fc tanh(qd / w)`` (the
+    model's smooth sign, width w), (N, n)."""
     pm, data = oracle(robot)
     tau = np.array([pin.rnea(pm, data, a, b, c).copy() for a, b, c in zip(q, qd, qdd,
                                                                            strict=True)])
     viscous = np.array([j.viscous for j in robot.model.joints])
     coulomb = np.array([j.coulomb for j in robot.model.joints])
-    return tau + viscous * qd + coulomb * np.sign(qd)
+    width = np.array([j.coulomb_width for j in robot.model.joints])
+    return tau + viscous * qd + coulomb * np.tanh(qd / width)
 
 
 def toppra_reference(robot: Robot, waypoints, limits: Limits, count: int) -> float:

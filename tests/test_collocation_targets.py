@@ -128,8 +128,10 @@ def test_minimum_torque_falls_as_the_duration_grows(chula2, scheme):
 def test_limits_between_points_are_enforced_by_re_solving(chula2, oracle):
     """Without the interior bounds the plain solution breaks a limit between points;
     with the check and re-solves the returned trajectory keeps every limit within 0.1 %
-    at 20 samples per interval, and the notes say so."""
-    options = CollocationOptions(intervals=50, interior_bounds=False, refine_rounds=0)
+    at 20 samples per interval, and the notes say so. (Mesh refinement, which would also
+    cure the first solve, is off here: ``mesh_rounds`` 0.)"""
+    options = CollocationOptions(intervals=50, interior_bounds=False, refine_rounds=0,
+                                 mesh_rounds=0)
     problem = reference_problem(chula2, "hermite_simpson", 50, collocation=options)
     plain = solve(problem)
     assert not plain.success and plain.status == "limits_between_points"
@@ -174,8 +176,9 @@ def test_effort_too_weak_to_hold_the_arm_fails_with_a_reason(chula2):
 def test_unreachable_tool_target_fails_with_a_reason(chula2):
     r = solve(Problem(chula2, JointTarget(Q_START), ToolTarget(np.array([2.0, 0.0, 0.3])),
                       collocation=CollocationOptions(scheme="trapezoidal", intervals=20)))
-    assert not r.success
-    assert "not reached" in r.message and "1.3" in r.message  # about 1.37 m short
+    assert not r.success and r.status == "unreachable"
+    assert "out of reach within the joint ranges" in r.message
+    assert "1.3" in r.message  # about 1.37 m short
 
 
 @pytest.mark.parametrize("change, key", [

@@ -6,7 +6,8 @@ of inertia) is checked as it is and in variants built in code: a tool offset
 with a payload, added rotor inertia (armature), and viscous plus Coulomb friction. The
 oracle is a Pinocchio model of the same chain; the payload is added to it as a point
 mass at the tool frame (not by the project's own lumping), and friction, which
-Pinocchio does not model, is added in closed form, ``viscous qd + coulomb sign(qd)``.
+Pinocchio does not model, is added in closed form,
+``viscous qd + coulomb tanh(qd / coulomb_width)`` (the model's smooth sign).
 """
 
 from __future__ import annotations
@@ -108,7 +109,8 @@ def _friction(model: RobotModel, qd: np.ndarray) -> np.ndarray:
     """Closed-form friction efforts, shape like ``qd`` (N, n)."""
     viscous = np.array([j.viscous for j in model.joints])
     coulomb = np.array([j.coulomb for j in model.joints])
-    return viscous * qd + coulomb * np.sign(qd)
+    width = np.array([j.coulomb_width for j in model.joints])
+    return viscous * qd + coulomb * np.tanh(qd / width)
 
 
 def _states(model: RobotModel, count: int, seed: int):
