@@ -13,6 +13,7 @@ small thread until the next iteration or ``note('')``.
 
 from __future__ import annotations
 
+import os
 import sys
 import threading
 import time
@@ -35,6 +36,8 @@ class Progress:
         if live is None:
             live = _is_terminal(self.stream)
         self.live = bool(live) and not quiet
+        if self.live:
+            self.stream = _own_copy(self.stream)
         self.min_interval = min_interval
         self.last: dict[str, Any] = {}
         self.calls = 0
@@ -108,6 +111,18 @@ class Progress:
         if not self.last:
             return ""
         return format_line(self.last, time.monotonic() - self._started)
+
+
+def _own_copy(stream: TextIO) -> TextIO:
+    """A stream on a duplicate of ``stream``'s file descriptor, so that the live line
+    still reaches the terminal while the solver's own output is captured (file
+    descriptors 1 and 2 redirected, see :func:`planner.collocation.ipopt.run`)."""
+    try:
+        fd = os.dup(stream.fileno())
+    except (AttributeError, OSError, ValueError):  # not backed by a file descriptor
+        return stream
+    return os.fdopen(fd, "w", encoding=getattr(stream, "encoding", None) or "utf-8",
+                     errors="replace", closefd=True)
 
 
 def format_line(info: dict[str, Any], elapsed: float | None = None) -> str:

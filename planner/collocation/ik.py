@@ -9,42 +9,28 @@ per model, from a few deterministic starting points.
 
 from __future__ import annotations
 
-import io
-from contextlib import contextmanager, redirect_stderr, redirect_stdout
-
 import casadi as ca
 import numpy as np
 
 from planner import caches
 from planner.collocation.bounds import axis_frame
+from planner.collocation.ipopt import native_output_captured
 from planner.dynamics import tool_transform_expr
 from planner.model import RobotModel
 from planner.problem import ToolTarget
 from planner.robot import Robot
 
+IK_OUTPUT: list[str] = []  # what the IK's CasADi and IPOPT printed (not the terminal)
 _OPTIONS = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
             "ipopt.tol": 1e-10, "ipopt.max_iter": 200}
 
 
-# What CasADi printed while solving (its warnings), kept for the solver's log instead
-# of the terminal; :func:`take_messages` empties it.
-_MESSAGES: list[str] = []
-
-
-@contextmanager
-def _captured():
-    buffer = io.StringIO()
-    with redirect_stdout(buffer), redirect_stderr(buffer):
-        yield
-    if buffer.getvalue() and buffer.getvalue() not in _MESSAGES:
-        _MESSAGES.append(buffer.getvalue())
-
-
 def take_messages() -> str:
-    """CasADi's output captured since the last call, as log text."""
-    text = "".join(_MESSAGES)
-    _MESSAGES.clear()
-    return f"inverse kinematics of the initial guess:\n{text}" if text else ""
+    """What CasADi and IPOPT printed while solving the IK since the last call (kept for
+    the solver's log instead of the terminal), as log text; empties it."""
+    text = "".join(dict.fromkeys(IK_OUTPUT))  # each distinct message once
+    IK_OUTPUT.clear()
+    return f"inverse kinematics of the initial guess:\n{text}" if text.strip() else ""
 
 
 @caches.memoize("collocation.ik", 16)
@@ -96,8 +82,9 @@ def solve_ik(robot: Robot, target: ToolTarget, reference: np.ndarray,
     starts += [rng.uniform(lower, upper) for _ in range(max(tries - 2, 0))]
     best, best_err = starts[0], np.inf
     for x0 in starts[:tries]:
-        with _captured():
+        with native_output_captured(IK_OUTPUT):
             sol = solver(x0=x0, p=p, lbx=lower, ubx=upper, lbg=lbg, ubg=ubg)
+        del IK_OUTPUT[:-20]  # keep the last few (take_messages empties it)
         q = np.array(sol["x"]).ravel()
         err = ik_error(robot, q, target)
         if err < best_err - 1e-12:
