@@ -19,8 +19,10 @@ from planner.robot import Robot
 
 Scheme = Literal["hermite_simpson", "trapezoidal"]
 Method = Literal["collocation", "retime"]
+Solver = Literal["ipopt", "fatrop"]
 SCHEMES: tuple[str, ...] = get_args(Scheme)
 METHODS: tuple[str, ...] = get_args(Method)
+SOLVERS: tuple[str, ...] = get_args(Solver)
 MAX_DURATION = 3600.0  # [s]
 MAX_WEIGHT = 1e6  # of an objective term
 MAX_ROWS = 2_000_000  # samples per exported file: beyond this the files are too large to use
@@ -109,6 +111,8 @@ class CollocationOptions:
         refine_rounds: how many times the NLP may be solved again with tightened bounds
             where a limit is exceeded between collocation points.
         scale_objective: scale the objective to a fixed value at the initial guess.
+        solver: the NLP solver: 'ipopt', or 'fatrop' on the stage-form transcription
+            (trapezoidal scheme, joint-space targets; see ``planner.collocation.fatrop``).
     """
 
     scheme: Scheme = option("hermite_simpson", key="collocation.scheme", choices=SCHEMES)
@@ -117,6 +121,7 @@ class CollocationOptions:
     interior_bounds: bool = option(True)
     refine_rounds: int = option(6, low=0, high=100)
     scale_objective: bool = option(True)
+    solver: Solver = option("ipopt", key="collocation.solver", choices=SOLVERS)
 
 
 @dataclass(frozen=True)

@@ -86,6 +86,8 @@ class CollocationSolve:
         build_time: the wall time of the build [s] (0 when the NLP was cached).
     """
 
+    solver_name = "IPOPT"  # as the result's message names it
+
     def __init__(self, problem: Problem, *, guess: Trajectory | None = None,
                  progress: Callable[[dict], None] | None = None) -> None:
         validate(problem)
@@ -181,6 +183,10 @@ class CollocationSolve:
         return self.attempt().success
 
     # -- the outcome ----------------------------------------------------------------
+    def plan_status(self, status: str) -> Status:
+        """The plan status of a failed attempt's solver status."""
+        return status_of(status)
+
     def objective_value(self, sol: Solution) -> float:
         """The problem's objective (without any smoothing term) at ``sol``."""
         problem = self.problem
@@ -243,7 +249,7 @@ class CollocationSolve:
                       notes=self.notes, solver_status=att.status)
         if not att.success:
             last = to_trajectory(problem.robot, scheme, att.solution)
-            return PlanResult(success=False, status=status_of(att.status),
+            return PlanResult(success=False, status=self.plan_status(att.status),
                               message=self.explain_failure(), trajectory=last, **common)
         check = refinement.check
         traj = self.trajectory
@@ -256,7 +262,7 @@ class CollocationSolve:
             return PlanResult(success=False, status=Status.LIMITS_BETWEEN_POINTS, message=msg,
                               **common)
         msg = (f"{problem.objective.kind.replace('_', ' ')}: {traj.duration:.6g} s, objective "
-               f"{common['objective']:.6g}, {iterations} IPOPT iterations")
+               f"{common['objective']:.6g}, {iterations} {self.solver_name} iterations")
         reached = tuple(float(traj.node_times[self.built.layout.target_node(i)])
                         for i in range(len(problem.via) + 1))
         return PlanResult(success=True, status=Status.SOLVED, message=msg,
@@ -298,4 +304,8 @@ def solve(problem: Problem, *, guess: Trajectory | None = None,
     Raises:
         InputError: the problem is wrong as given.
     """
+    if problem.collocation.solver == "fatrop":  # the stage form (planner.collocation.fatrop)
+        from planner.collocation.fatrop import FatropSolve
+
+        return FatropSolve(problem, guess=guess, progress=progress).run()
     return CollocationSolve(problem, guess=guess, progress=progress).run()

@@ -1,0 +1,381 @@
+"""FATROP, the structure-exploiting interior-point solver, behind the collocation method.
+
+With ``collocation.solver: fatrop`` the collocation is transcribed in the stage form
+of :mod:`planner.collocation.stage` (the free duration a state with zero derivative, the
+acceleration's increment the control) and solved by FATROP through CasADi
+(``casadi.nlpsol(..., 'fatrop', ...)``, structure detection ``auto``). The solution is
+read back into the same :class:`~planner.collocation.solution.Solution` and trajectory
+(the trapezoidal scheme's interpolant: the stage form's linear acceleration is that
+scheme's), goes through the same check between points
+(:func:`planner.check.check_and_resolve`: the node bounds are tightened per interval by
+:class:`~planner.collocation.bounds.PointFactors` and the NLP solved again from the
+previous solution, slowed down), and gets the same verification record and statuses.
+
+What FATROP is offered for: joint-space start and goal (no via points, no tool
+targets), the trapezoidal scheme, minimum time, minimum torque and weighted
+objectives. Anything else is an :class:`~planner.errors.InputError` naming the option:
+Hermite–Simpson in stage form took FATROP 142 to 304 iterations and failed at N = 100
+where IPOPT took 35 to 42 (``benchmarks/RESULTS.md``), so it is not offered.
+
+FATROP has no warm start through CasADi: every re-solve starts from the previous
+solution (primal only). Its printout is captured into the result's log (FATROP prints on
+the process's standard output, which is redirected to a file during the solve); progress
+is reported per iteration through CasADi's iteration callback.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+
+import casadi as ca
+import numpy as np
+
+from planner import caches
+from planner.check import MARGIN, Check
+from planner.collocation import stage as st
+from planner.collocation.bounds import PointFactors
+from planner.collocation.diagnose import gravity_overloads
+from planner.collocation.guess import default_guess, trajectory_guess
+from planner.collocation.method import Attempt, CollocationSolve, slowed_start
+from planner.collocation.schemes import get_scheme
+from planner.collocation.settings import setting
+from planner.collocation.validate import validate
+from planner.errors import InputError
+from planner.problem import JointTarget, Problem
+from planner.result import Status
+from planner.trajectory import Trajectory
+
+TOLERANCE = 1e-8  # FATROP's tol: durations agree with IPOPT's (tol 1e-5, scaled) to 1e-6
+MAX_ITERATIONS = 1000
+SCHEMES = ("trapezoidal",)
+
+# CasADi's unified return statuses of a failed solve, as plan statuses
+_STATUS = {
+    "SOLVER_RET_LIMITED": Status.ITERATION_LIMIT,
+    "SOLVER_RET_INFEASIBLE": Status.INFEASIBLE,
+}
+# FATROP's own return flags (its IpSolverReturnFlag), for the messages
+FLAG_WORDS = {
+    0: "success", 1: "maximum iterations exceeded", 2: "stopped at a tiny step",
+    3: "stopped at an acceptable point", 4: "local infeasibility",
+    5: "feasible point found", 6: "diverging iterates", 7: "error in the step computation",
+    8: "invalid option", 9: "internal error",
+}
+
+
+def supported(problem: Problem) -> None:
+    """Raise :class:`~planner.errors.InputError` (key ``collocation.solver``) when
+    ``problem`` asks for something the FATROP path does not offer."""
+    file = problem.source or None
+    why = None
+    if problem.collocation.scheme not in SCHEMES:
+        why = (f"fatrop supports collocation.scheme {', '.join(SCHEMES)} only, got "
+               f"{problem.collocation.scheme} (use solver ipopt for it)")
+    elif problem.via:
+        why = "fatrop does not support via points (use solver ipopt)"
+    elif not isinstance(problem.goal, JointTarget):
+        why = "fatrop supports joint-space goals only, not tool targets (use solver ipopt)"
+    if why:
+        raise InputError(why, file=file, key="collocation.solver")
+
+
+def status_text(stats: dict) -> str:
+    """FATROP's outcome as one word group: 'FATROP <flag> (<words>)'."""
+    flag = stats.get("return_status")
+    words = FLAG_WORDS.get(flag, str(stats.get("unified_return_status", "unknown")))
+    return f"FATROP {flag} ({words})"
+
+
+class _StageView:
+    """The stage NLP seen through the attributes :class:`CollocationSolve`'s shared
+    steps read of a built NLP (its scheme, mesh size, smoothing flag, notes)."""
+
+    class _Kernels:
+        def __init__(self, scheme):
+            self.scheme = scheme
+
+    class _Layout:
+        midpoints = False
+
+        def __init__(self, N: int):
+            self.N = N
+
+        def target_node(self, i: int) -> int:
+            return self.N  # no via points: the goal is the last node
+
+    class _Structure:
+        def __init__(self, regularized: bool):
+            self.regularized = regularized
+
+    def __init__(self, stage: st.StageNLP) -> None:
+        self.stage = stage
+        self.kernels = self._Kernels(get_scheme(stage.structure.scheme))
+        self.layout = self._Layout(stage.structure.N)
+        self.structure = self._Structure(stage.structure.smooth)
+        self.notes: list[str] = []
+
+
+def structure_of(problem: Problem) -> st.StageStructure:
+    """The stage-form structure of ``problem``."""
+    kind = problem.objective.kind
+    model = problem.robot.model
+    return st.StageStructure(
+        model=model, model_id=id(model), N=problem.collocation.intervals,
+        scheme=problem.collocation.scheme, torque=problem.objective.torque_weight > 0,
+        smooth=kind == "minimum_time" and setting(problem, "regularization") > 0,
+        fixed_duration=kind == "minimum_torque",
+        interior=bool(setting(problem, "interior_bounds")))
+
+
+_BUILT = caches.cache("fatrop_stage_nlp", 8)
+
+
+class _Iterations(ca.Callback):
+    """CasADi iteration callback forwarding FATROP's iterates to a progress callable."""
+
+    def __init__(self, stage: st.StageNLP) -> None:
+        ca.Callback.__init__(self)
+        self.nx, self.ng, self.np = stage.size, stage.ng, int(stage.nlp["p"].shape[0])
+        self.target: Callable[[dict], None] | None = None
+        self.bounds: tuple = ()
+        self.scale = 1.0
+        self.count = 0
+        self.started = 0.0
+        self.error: Exception | None = None
+        self.construct("plc_fatrop_iteration", {})
+
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "ret"
+
+    def get_sparsity_in(self, i):
+        size = {"x": self.nx, "f": 1, "g": self.ng, "lam_x": self.nx, "lam_g": self.ng,
+                "lam_p": self.np}[ca.nlpsol_out(i)]
+        return ca.Sparsity.dense(size, 1)
+
+    def eval(self, arg):
+        if self.target is None:
+            return [0]
+        try:
+            x = np.array(arg[0]).ravel()
+            g = np.array(arg[2]).ravel()
+            lbx, ubx, lbg, ubg = self.bounds
+            viol = max(np.max(np.maximum(lbg - g, g - ubg), initial=0.0),
+                       np.max(np.maximum(lbx - x, x - ubx), initial=0.0))
+            self.target({"iteration": self.count, "objective": float(arg[1]) / self.scale,
+                         "inf_pr": float(viol), "inf_du": float("nan"),
+                         "elapsed": time.perf_counter() - self.started})
+        except Exception as exc:
+            self.error = exc
+            raise
+        self.count += 1
+        return [0]
+
+
+def _solver(stage: st.StageNLP):
+    """FATROP's solver of ``stage`` and its iteration callback (made once per NLP)."""
+    entry = stage.solvers.get("fatrop")
+    if entry is None:
+        cb = _Iterations(stage)
+        opts = {"expand": True, "print_time": False, "error_on_fail": False,
+                "structure_detection": "auto", "equality": stage.equality,
+                "iteration_callback": cb, "fatrop.tol": TOLERANCE,
+                "fatrop.max_iter": MAX_ITERATIONS}
+        with _captured_stdout():  # FATROP prints its structure on construction
+            entry = (ca.nlpsol("plc_fatrop", "fatrop", stage.nlp, opts), cb)
+        stage.solvers["fatrop"] = entry
+    return entry
+
+
+@contextlib.contextmanager
+def _captured_stdout():
+    """Redirect the process's standard output (file descriptor 1, where FATROP prints)
+    into a temporary file; yields a list that receives the text on exit."""
+    out: list[str] = []
+    sys.stdout.flush()
+    saved = os.dup(1)
+    with tempfile.TemporaryFile(mode="w+b") as fh:
+        os.dup2(fh.fileno(), 1)
+        try:
+            yield out
+        finally:
+            sys.stdout.flush()
+            os.dup2(saved, 1)
+            os.close(saved)
+            fh.seek(0)
+            out.append(fh.read().decode("utf-8", errors="replace"))
+
+
+class FatropSolve(CollocationSolve):
+    """One collocation solve of ``problem`` by FATROP on the stage-form NLP.
+
+    The same surface as :class:`CollocationSolve` (build, attempt, tighten, resolve,
+    verify, explain_failure, run); ``built`` presents the stage NLP to the shared steps.
+    """
+
+    solver_name = "FATROP"
+
+    def __init__(self, problem: Problem, *, guess: Trajectory | None = None,
+                 progress: Callable[[dict], None] | None = None) -> None:
+        validate(problem)
+        supported(problem)
+        super().__init__(problem, guess=guess, progress=progress)
+        self.stage: st.StageNLP | None = None
+
+    def build(self) -> _StageView:
+        structure = structure_of(self.problem)
+        t0 = time.perf_counter()
+        fresh = structure not in _BUILT
+        self.stage = _BUILT.get_or_make(structure, lambda: st.build(structure))
+        _solver(self.stage)
+        if fresh:
+            self.build_time = time.perf_counter() - t0
+        self.built = _StageView(self.stage)
+        self.factors = _ones(self.stage)
+        return self.built
+
+    def _numbers(self, scale: float, phase_guess: float) -> st.StageNumbers:
+        problem, lim, n = self.problem, self.limits, self.problem.robot.n
+        N = self.stage.structure.N
+        start = problem.start
+        goal = problem.goal
+        zero = np.zeros(n)
+        w = problem.objective
+        smoothing = None
+        if self.stage.structure.smooth:
+            # the smoothing term of the IPOPT transcription: eps * h_j * ||jump||^2
+            smoothing = np.full(N, scale * setting(problem, "regularization")
+                                * phase_guess / N)
+        return st.numbers(
+            self.stage, lower=lim.lower, upper=lim.upper, velocity=lim.velocity,
+            acceleration=lim.acceleration, effort=lim.effort,
+            start=(np.asarray(start.positions, float),
+                   zero if start.velocities is None else np.asarray(start.velocities, float)),
+            goal=(np.asarray(goal.positions, float),
+                  zero if goal.velocities is None else np.asarray(goal.velocities, float)),
+            duration=problem.duration, fixed=w.kind == "minimum_torque",
+            weights=(scale * w.time_weight, scale * w.torque_weight),
+            smoothing=smoothing, node_factors=self.factors.node)
+
+    def attempt(self) -> Attempt:
+        stage = self.stage
+        previous = self.attempts[-1] if self.attempts else None
+        if previous is None:
+            motion = trajectory_guess(self.problem, self.guess) if self.guess is not None \
+                else default_guess(self.problem)
+            self.notes += motion.notes
+            T = float(motion.phase_durations.sum())
+            self._phase_guess = np.array([T])
+            q, qd, qdd = motion.sample(np.linspace(0.0, T, stage.structure.N + 1))
+            x0 = st.point(stage, T, q, qd, qdd)
+        else:
+            s = slowed_start(previous.solution, self.factors, self.limits)
+            x0 = st.point(stage, s.duration, s.q, s.qd, s.qdd)
+        att = self._solve_stage(x0, previous)
+        self.attempts.append(att)
+        self._trajectory = self._to_trajectory(att) if att.success else None
+        return att
+
+    def _to_trajectory(self, att: Attempt) -> Trajectory:
+        from planner.collocation.solution import to_trajectory
+
+        return to_trajectory(self.problem.robot, self.built.kernels.scheme, att.solution)
+
+    def _solve_stage(self, x0: np.ndarray, warm: Attempt | None) -> Attempt:
+        stage, T_guess = self.stage, float(self._phase_guess[0])
+        # no objective scaling (``scale_objective`` is IPOPT's): FATROP's tolerance is
+        # absolute on the dual infeasibility, which a scaled objective inflates (the
+        # reference problem scaled to 100 at the guess stalls at 5e-7 and stops)
+        scale = 1.0
+        num = self._numbers(scale, T_guess)
+        solver, cb = _solver(stage)
+        cb.target, cb.bounds, cb.scale = self.progress, (num.lbx, num.ubx, num.lbg,
+                                                         num.ubg), scale
+        cb.count, cb.started, cb.error = 0, time.perf_counter(), None
+        t0 = time.perf_counter()
+        try:
+            with _captured_stdout() as printed:
+                sol = solver(x0=np.clip(x0, num.lbx, num.ubx), p=num.p, lbx=num.lbx,
+                             ubx=num.ubx, lbg=num.lbg, ubg=num.ubg)
+        finally:
+            cb.target = None
+        wall = time.perf_counter() - t0
+        stats = dict(solver.stats())
+        if cb.error is not None:
+            raise cb.error
+        status = status_text(stats)
+        out = {k: np.array(v).ravel() for k, v in sol.items()}
+        solution = st.read(stage, out["x"])
+        numeric = _Numeric(num)
+        return Attempt(status, bool(stats.get("success")), int(stats.get("iter_count", 0)),
+                       out["x"], out["g"], out["lam_x"], out["lam_g"], solution, numeric,
+                       printed[0] if printed else "", wall, scale)
+
+    def tighten(self, check: Check) -> str:
+        count = self.factors.tighten(check, False, MARGIN)
+        return f"{count} interval bounds" if count else ""
+
+    def plan_status(self, status: str) -> Status:
+        att = self.attempts[-1]
+        stats_word = att.status
+        if "maximum iterations" in stats_word:
+            return Status.ITERATION_LIMIT
+        if "infeasib" in stats_word:
+            return Status.INFEASIBLE
+        return Status.SOLVER_FAILED
+
+    def explain_failure(self) -> str:
+        att = self.attempts[-1]
+        reasons = gravity_overloads(self.problem)
+        if not reasons:
+            worst = _worst_violation(self.problem, self.stage, att)
+            if worst:
+                reasons.append(worst)
+        return (f"{att.status} without a solution"
+                + (": " + "; ".join(reasons) if reasons else "") + ".")
+
+
+class _Numeric:
+    """The bounds of one FATROP solve, with the names the shared steps read."""
+
+    def __init__(self, num: st.StageNumbers) -> None:
+        self.lbx, self.ubx, self.lbg, self.ubg, self.p = (num.lbx, num.ubx, num.lbg,
+                                                          num.ubg, num.p)
+
+
+def _ones(stage: st.StageNLP) -> PointFactors:
+    from planner.collocation.bounds import KINDS
+
+    n, N = stage.n, stage.structure.N
+    return PointFactors({k: np.ones((N + 1, n)) for k in KINDS},
+                        {k: np.ones((0, n)) for k in KINDS})
+
+
+def _worst_violation(problem: Problem, stage: st.StageNLP, att: Attempt) -> str:
+    """The most violated effort limit at the last iterate, in words."""
+    g, num = att.g, att.numeric
+    viol = np.maximum(num.lbg - g, g - num.ubg)
+    if viol.size == 0 or np.max(viol) <= 1e-6:
+        return ""
+    rows = stage.rows["effort"]
+    worst = np.unravel_index(int(np.argmax(viol[rows])), rows.shape)
+    if viol[rows][worst] < 0.5 * np.max(viol):
+        return f"the largest constraint violation at the last iterate is {np.max(viol):.3g}"
+    k, j = worst
+    t = att.solution.t[k]
+    name = problem.robot.joint_names[j]
+    return (f"the effort limit of joint {name} is exceeded at t = {t:.3g} s by "
+            f"{viol[rows][worst] * stage.scales.tau[j]:.3g} at the last iterate")
