@@ -20,7 +20,7 @@ from planner.export.folder import clean_stale
 from planner.export.render import start_renderer
 from planner.io.scenario import load_scenario, with_options
 from planner.planning import plan
-from planner.problem import SCHEMES
+from planner.problem import SCHEMES, SOLVERS
 from planner.progress import Progress
 from planner.report import summary_text
 
@@ -39,6 +39,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="collocation mesh intervals (replaces the scenario's)")
     parser.add_argument("--scheme", choices=SCHEMES,
                         help="collocation scheme (replaces the scenario's)")
+    parser.add_argument("--solver", choices=SOLVERS,
+                        help="collocation NLP solver (replaces the scenario's; fatrop: "
+                             "trapezoidal scheme, joint-space targets)")
     parser.add_argument("--gridpoints", type=int, metavar="N",
                         help="retime gridpoints (replaces the scenario's)")
     parser.add_argument("--rate", type=float, metavar="HZ",
@@ -48,6 +51,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 # the options that only one method uses
 _METHOD_OPTIONS = (("intervals", "--intervals", "collocation"),
                    ("scheme", "--scheme", "collocation"),
+                   ("solver", "--solver", "collocation"),
                    ("gridpoints", "--gridpoints", "retime"))
 
 
@@ -59,7 +63,8 @@ def run(args: argparse.Namespace) -> int:
             raise InputError(f"applies to method {method} only; {args.scenario} uses method "
                              f"{problem.method}", key=flag)
     problem = with_options(problem, intervals=args.intervals, scheme=args.scheme,
-                           gridpoints=args.gridpoints, rate=args.rate)
+                           gridpoints=args.gridpoints, rate=args.rate,
+                           solver=args.solver)
     timings = {"load": time.perf_counter() - started}
     out_dir = Path(args.out) if args.out else Path("out") / problem.name
     clean_stale(check_output_folder(out_dir), OUTPUT_FILES)  # what killed runs left

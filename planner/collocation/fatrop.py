@@ -19,13 +19,15 @@ where IPOPT took 35 to 42 (``benchmarks/RESULTS.md``), so it is not offered.
 
 FATROP has no warm start through CasADi: every re-solve starts from the previous
 solution (primal only). Its printout is captured into the result's log (FATROP prints on
-the process's standard output, which is redirected to a file during the solve); progress
-is reported per iteration through CasADi's iteration callback.
+the process's standard output, which is redirected to a file during the solve). CasADi's
+FATROP interface calls no iteration callback, so progress is reported from that
+printout, one report per iteration, when the solve returns (not while it runs).
 """
 
 from __future__ import annotations
 
 import contextlib
+import io
 import os
 import sys
 import tempfile
@@ -50,7 +52,7 @@ from planner.problem import JointTarget, Problem
 from planner.result import Status
 from planner.trajectory import Trajectory
 
-TOLERANCE = 1e-8  # FATROP's tol: durations agree with IPOPT's (tol 1e-5, scaled) to 1e-6
+TOLERANCE = 1e-6  # FATROP tol (absolute, on the unscaled NLP; see the module docstring)
 MAX_ITERATIONS = 1000
 SCHEMES = ("trapezoidal",)
 
@@ -135,88 +137,62 @@ def structure_of(problem: Problem) -> st.StageStructure:
 _BUILT = caches.cache("fatrop_stage_nlp", 8)
 
 
-class _Iterations(ca.Callback):
-    """CasADi iteration callback forwarding FATROP's iterates to a progress callable."""
-
-    def __init__(self, stage: st.StageNLP) -> None:
-        ca.Callback.__init__(self)
-        self.nx, self.ng, self.np = stage.size, stage.ng, int(stage.nlp["p"].shape[0])
-        self.target: Callable[[dict], None] | None = None
-        self.bounds: tuple = ()
-        self.scale = 1.0
-        self.count = 0
-        self.started = 0.0
-        self.error: Exception | None = None
-        self.construct("plc_fatrop_iteration", {})
-
-    def get_n_in(self):
-        return ca.nlpsol_n_out()
-
-    def get_n_out(self):
-        return 1
-
-    def get_name_in(self, i):
-        return ca.nlpsol_out(i)
-
-    def get_name_out(self, i):
-        return "ret"
-
-    def get_sparsity_in(self, i):
-        size = {"x": self.nx, "f": 1, "g": self.ng, "lam_x": self.nx, "lam_g": self.ng,
-                "lam_p": self.np}[ca.nlpsol_out(i)]
-        return ca.Sparsity.dense(size, 1)
-
-    def eval(self, arg):
-        if self.target is None:
-            return [0]
-        try:
-            x = np.array(arg[0]).ravel()
-            g = np.array(arg[2]).ravel()
-            lbx, ubx, lbg, ubg = self.bounds
-            viol = max(np.max(np.maximum(lbg - g, g - ubg), initial=0.0),
-                       np.max(np.maximum(lbx - x, x - ubx), initial=0.0))
-            self.target({"iteration": self.count, "objective": float(arg[1]) / self.scale,
-                         "inf_pr": float(viol), "inf_du": float("nan"),
-                         "elapsed": time.perf_counter() - self.started})
-        except Exception as exc:
-            self.error = exc
-            raise
-        self.count += 1
-        return [0]
+def iterations_of(log: str) -> list[dict]:
+    """FATROP's iteration lines in its printout: {'iteration', 'objective', 'inf_pr',
+    'inf_du'} each."""
+    out = []
+    for line in log.splitlines():
+        parts = line.split()
+        if len(parts) >= 4 and parts[0].isdigit():
+            try:
+                out.append({"iteration": int(parts[0]), "objective": float(parts[1]),
+                            "inf_pr": float(parts[2]), "inf_du": float(parts[3])})
+            except ValueError:
+                continue
+    return out
 
 
 def _solver(stage: st.StageNLP):
-    """FATROP's solver of ``stage`` and its iteration callback (made once per NLP)."""
-    entry = stage.solvers.get("fatrop")
-    if entry is None:
-        cb = _Iterations(stage)
+    """FATROP's solver of ``stage`` (made once per NLP)."""
+    solver = stage.solvers.get("fatrop")
+    if solver is None:
         opts = {"expand": True, "print_time": False, "error_on_fail": False,
                 "structure_detection": "auto", "equality": stage.equality,
-                "iteration_callback": cb, "fatrop.tol": TOLERANCE,
-                "fatrop.max_iter": MAX_ITERATIONS}
-        with _captured_stdout():  # FATROP prints its structure on construction
-            entry = (ca.nlpsol("plc_fatrop", "fatrop", stage.nlp, opts), cb)
-        stage.solvers["fatrop"] = entry
-    return entry
+                "fatrop.tol": TOLERANCE, "fatrop.max_iter": MAX_ITERATIONS}
+        with _captured_stdout():  # FATROP may print on construction
+            solver = ca.nlpsol("plc_fatrop", "fatrop", stage.nlp, opts)
+        stage.solvers["fatrop"] = solver
+    return solver
+
+
+def _flush_c_stdout() -> None:
+    import ctypes
+
+    with contextlib.suppress(Exception):
+        ctypes.CDLL(None).fflush(None)
 
 
 @contextlib.contextmanager
 def _captured_stdout():
-    """Redirect the process's standard output (file descriptor 1, where FATROP prints)
-    into a temporary file; yields a list that receives the text on exit."""
+    """Capture what FATROP prints: the process's standard output (file descriptor 1,
+    redirected into a temporary file) and Python's ``sys.stdout`` (where CasADi's
+    Python module sends the output of its C++ side); yields a list that receives the
+    text on exit."""
     out: list[str] = []
     sys.stdout.flush()
     saved = os.dup(1)
+    python_side = io.StringIO()
     with tempfile.TemporaryFile(mode="w+b") as fh:
         os.dup2(fh.fileno(), 1)
         try:
-            yield out
+            with contextlib.redirect_stdout(python_side):
+                yield out
         finally:
-            sys.stdout.flush()
+            _flush_c_stdout()  # C++ output may go through C's buffered stdout
             os.dup2(saved, 1)
             os.close(saved)
             fh.seek(0)
-            out.append(fh.read().decode("utf-8", errors="replace"))
+            out.append(python_side.getvalue() + fh.read().decode("utf-8", errors="replace"))
 
 
 class FatropSolve(CollocationSolve):
@@ -301,28 +277,25 @@ class FatropSolve(CollocationSolve):
         # reference problem scaled to 100 at the guess stalls at 5e-7 and stops)
         scale = 1.0
         num = self._numbers(scale, T_guess)
-        solver, cb = _solver(stage)
-        cb.target, cb.bounds, cb.scale = self.progress, (num.lbx, num.ubx, num.lbg,
-                                                         num.ubg), scale
-        cb.count, cb.started, cb.error = 0, time.perf_counter(), None
+        solver = _solver(stage)
         t0 = time.perf_counter()
-        try:
-            with _captured_stdout() as printed:
-                sol = solver(x0=np.clip(x0, num.lbx, num.ubx), p=num.p, lbx=num.lbx,
-                             ubx=num.ubx, lbg=num.lbg, ubg=num.ubg)
-        finally:
-            cb.target = None
+        with _captured_stdout() as printed:
+            sol = solver(x0=np.clip(x0, num.lbx, num.ubx), p=num.p, lbx=num.lbx,
+                         ubx=num.ubx, lbg=num.lbg, ubg=num.ubg)
         wall = time.perf_counter() - t0
         stats = dict(solver.stats())
-        if cb.error is not None:
-            raise cb.error
+        log = printed[0] if printed else ""
+        if self.progress is not None:  # after the solve (see the module's docstring)
+            its = iterations_of(log)
+            for i, it in enumerate(its):
+                self.progress(dict(it, elapsed=wall * (i + 1) / len(its)))
         status = status_text(stats)
         out = {k: np.array(v).ravel() for k, v in sol.items()}
         solution = st.read(stage, out["x"])
         numeric = _Numeric(num)
         return Attempt(status, bool(stats.get("success")), int(stats.get("iter_count", 0)),
                        out["x"], out["g"], out["lam_x"], out["lam_g"], solution, numeric,
-                       printed[0] if printed else "", wall, scale)
+                       log, wall, scale)
 
     def tighten(self, check: Check) -> str:
         count = self.factors.tighten(check, False, MARGIN)

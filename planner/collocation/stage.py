@@ -298,7 +298,7 @@ def point(stage: StageNLP, T: float, q: np.ndarray, qd: np.ndarray, qdd: np.ndar
           mid: tuple | None = None) -> np.ndarray:
     """A decision vector from node values (N+1, n) over the duration ``T`` (and, for
     Hermite–Simpson, the midpoints' (q, qd, qdd), each (N, n))."""
-    s, n = stage.scales, stage.n
+    s = stage.scales
     x = np.zeros(stage.size)
     x[stage.x_index] = np.hstack([q / s.q, qd / s.qd, qdd / s.qdd,
                                   np.full((len(q), 1), T)])

@@ -150,6 +150,8 @@ def trajectory_meta(result: PlanResult, usage: LimitUsage, out_dir: Path,
         "solver": {"status": result.status, "iterations": result.iterations,
                    "solve_time": result.solve_time, "build_time": result.build_time},
         "collocation": {"scheme": result.scheme or traj.scheme,
+                        "solver": problem.collocation.solver if result.method == "collocation"
+                        else None,
                         "intervals": result.intervals if result.intervals is not None
                         else traj.intervals,
                         "nodes": len(traj.node_times)},

@@ -45,6 +45,7 @@ TOP_KEYS = ("robot", "name", "description", "objective", "duration", "start", "g
             "obstacles")
 # command-line flags of the options ``with_options`` replaces: (object, field)
 OVERRIDES = {"intervals": ("collocation", "intervals"), "scheme": ("collocation", "scheme"),
+             "solver": ("collocation", "solver"),
              "gridpoints": ("retime", "gridpoints"), "rate": ("problem", "output_rate")}
 
 
@@ -123,7 +124,8 @@ def read_scenario(data: Any, path: Path) -> Problem:
 
 
 def with_options(problem: Problem, *, intervals: int | None = None, scheme: str | None = None,
-                 gridpoints: int | None = None, rate: float | None = None) -> Problem:
+                 gridpoints: int | None = None, rate: float | None = None,
+                 solver: str | None = None) -> Problem:
     """A copy of ``problem`` with some solver or output options replaced (None: keep).
 
     Each value passes the same check as in a scenario file; an error names the
@@ -132,7 +134,8 @@ def with_options(problem: Problem, *, intervals: int | None = None, scheme: str 
     Raises:
         InputError: an option is out of range.
     """
-    given = {"intervals": intervals, "scheme": scheme, "gridpoints": gridpoints, "rate": rate}
+    given = {"intervals": intervals, "scheme": scheme, "gridpoints": gridpoints, "rate": rate,
+             "solver": solver}
     changes: dict[str, dict[str, Any]] = {"collocation": {}, "retime": {}, "problem": {}}
     flags: dict[str, str] = {}
     for flag, value in given.items():
