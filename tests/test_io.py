@@ -123,7 +123,8 @@ def test_json_agrees_with_csv_and_carries_meta(written, chula2):
     assert meta["duration"] == pytest.approx(T)
     assert meta["solver"] == {"status": "solved", "iterations": 7, "solve_time": 0.02,
                               "build_time": 0.01}
-    assert meta["collocation"] == {"scheme": "quintic", "intervals": 6, "nodes": 7}
+    assert meta["collocation"] == {"scheme": "quintic", "intervals": 6, "nodes": 7,
+                                   "solver": "ipopt"}
     assert meta["method"] == "collocation" and meta["baseline"]["ratio"] == T / 2.0
     assert meta["verification"] == {"max_defect": 1e-10}
     # worst usage per joint, checked against the CSV rows and the model's limits
