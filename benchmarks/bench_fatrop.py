@@ -2,9 +2,10 @@
 what IPOPT+MUMPS options are worth on the planner's own NLP.
 
 Part 1 (``stage``): the reference scenario (``scenarios/reference.yaml``, read with
-``planner.load_scenario``) written in the stage form FATROP's structure detection needs:
-variables ordered x0, u0, x1, u1, ..., xN with the state x_k = (q, qd / vmax, qdd / ascale,
-T) (the free duration T a state with T_{k+1} = T_k), the control u_k the acceleration's
+``planner.load_scenario``) written in the stage form FATROP's structure detection needs
+(built by ``planner.collocation.stage``, the library's one copy of the formulation):
+variables ordered x0, u0, x1, u1, ..., xN with the state x_k = (q, qd, qdd, T) scaled by
+the model's scales (the free duration T a state with T_{k+1} = T_k), the control u_k the acceleration's
 increment over the interval (trapezoidal: piecewise-linear acceleration, the exact
 triple integral of a constant jerk) or the midpoint acceleration and the increment
 (Hermite–Simpson: the quadratic acceleration through node, midpoint and node, integrated
@@ -26,8 +27,13 @@ with one IPOPT option changed at a time from ``planner.collocation.ipopt.BASE_OP
 the cold solve (first in the process after ``clear_cache``) and the warm one (median of
 3 more ``plan`` calls, NLP reused); the check between points and its re-solves included.
 
-Run ``python benchmarks/bench_fatrop.py`` (``--no-write`` to only print); it replaces its
-own section of ``benchmarks/RESULTS.md``. Each case runs in a fresh process.
+Part 3 (``--planner``): the planner's own path, ``planner.collocation.solve`` with
+``collocation.solver`` ipopt and fatrop on the shipped joint-space scenarios
+(trapezoidal; IPOPT also with the scenarios' Hermite–Simpson), cold and warm.
+
+Run ``python benchmarks/bench_fatrop.py`` (``--no-write`` to only print; ``--planner``
+or ``--aim`` for those parts alone); each replaces its own section of
+``benchmarks/RESULTS.md``. Each case runs in a fresh process.
 """
 
 from __future__ import annotations
@@ -53,129 +59,35 @@ SCHEMES = ("trapezoidal", "hermite_simpson")
 TOL = 1e-8
 
 
-# -- the stage-form NLP --------------------------------------------------------------
-
-def integrate(scheme: str, q0, v0, a0, u, h, ascale):
-    """The state at the interval's end, and the midpoint (q, v, a) for Hermite–Simpson.
-
-    trapezoidal: u = a1 - a0 (scaled); hermite_simpson: u = (am - a0, a1 - a0) (scaled).
-    The acceleration is linear (trapezoidal) or the quadratic through a0, am, a1; q and v
-    are its exact integrals.
-    """
-    n = q0.shape[0]
-    if scheme == "trapezoidal":
-        da = u * ascale
-        a1 = a0 + da
-        v1 = v0 + h * (a0 + da / 2)
-        q1 = q0 + h * v0 + h**2 * (a0 / 2 + da / 6)
-        return q1, v1, a1, None
-    am = a0 + u[:n] * ascale
-    a1 = a0 + u[n:] * ascale
-    v1 = v0 + h / 6 * (a0 + 4 * am + a1)
-    q1 = q0 + h * v0 + h**2 * (a0 / 6 + am / 3)
-    vm = v0 + h * (5 * a0 / 24 + am / 3 - a1 / 24)
-    qm = q0 + h * v0 / 2 + h**2 * (7 * a0 + 6 * am - a1) / 96
-    return q1, v1, a1, (qm, vm, am)
-
-
-def check_integration() -> None:
-    """The formulas above against the planner's Hermite–Simpson equations (zero defects)
-    and against a direct polynomial integration (trapezoidal)."""
-    from planner.collocation.hermite_simpson import HermiteSimpson
-
-    rng = np.random.default_rng(0)
-    q0, v0, a0, am, a1 = rng.normal(size=(5, 3))
-    h = 0.07
-    u = np.concatenate([am - a0, a1 - a0])
-    q1, v1, a1b, (qm, vm, amb) = integrate("hermite_simpson", q0, v0, a0, u, h, 1.0)
-    for name, d in HermiteSimpson().defects(q0, v0, a0, q1, v1, a1b, h, (qm, vm, amb)):
-        assert np.max(np.abs(d)) < 1e-12, name
-    q1, v1, a1b, _ = integrate("trapezoidal", q0, v0, a0, a1 - a0, h, 1.0)
-    s = np.linspace(0, 1, 2001)
-    acc = a0[:, None] + (a1 - a0)[:, None] * s
-    vel = v0[:, None] + h * np.concatenate([np.zeros((3, 1)), np.cumsum(
-        (acc[:, 1:] + acc[:, :-1]) / 2 * np.diff(s), axis=1)], axis=1)
-    assert np.allclose(vel[:, -1], v1, atol=1e-9)
-
+# -- the stage-form NLP (planner.collocation.stage, the one copy of the formulation) ---
 
 def stage_nlp(problem, N: int, scheme: str) -> dict:
-    """The stage-form NLP: {'nlp', 'x0', 'lbx', 'ubx', 'lbg', 'ubg', 'equality', 'T'}
-    where 'T' picks the duration from the solution vector."""
-    robot, lim = problem.robot, problem.limits
-    n = robot.n
-    vmax, amax, emax = lim.velocity, lim.acceleration, lim.effort
-    ascale = np.where(np.isfinite(amax), amax, 40.0)
-    rnea = robot.functions.rnea
+    """The stage-form NLP of ``planner.collocation.stage`` for ``problem`` with the
+    limits in full at the points, no torque term, no smoothing term, no interior bounds:
+    {'nlp', 'x0', 'p', 'lbx', 'ubx', 'lbg', 'ubg', 'equality', 'T', 'goal_rows'} where
+    'T' picks the duration from the solution vector. The guess: a cubic rest-to-rest
+    motion over 1 s (for Hermite–Simpson, midpoints at the nodes' values)."""
+    from planner.collocation import stage as st
+
+    model, lim, n = problem.robot.model, problem.limits, problem.robot.n
+    structure = st.StageStructure(model, id(model), N, scheme, torque=False, smooth=False,
+                                  fixed_duration=False, interior=False)
+    nlp = st.build(structure)
     q_start = np.asarray(problem.start.positions, float)
     q_goal = np.asarray(problem.goal.positions, float)
-    # Hermite–Simpson: the midpoint's q, qd (scaled) are controls too, tied to the
-    # formulas by equality path constraints, so that the midpoint's rnea takes plain
-    # variables (a sparse, cheap Hessian) as in the planner's separated form
-    nx, nu = 3 * n + 1, (n if scheme == "trapezoidal" else 4 * n)
-
-    X = [ca.SX.sym(f"x{k}", nx) for k in range(N + 1)]
-    U = [ca.SX.sym(f"u{k}", nu) for k in range(N)]
-    w, lbw, ubw, w0 = [], [], [], []
-    x_lo = np.concatenate([lim.lower, -np.ones(n), -amax / ascale, [0.05]])
-    x_hi = np.concatenate([lim.upper, np.ones(n), amax / ascale, [10.0]])
-    T0 = 1.0
+    num = st.numbers(nlp, lower=lim.lower, upper=lim.upper, velocity=lim.velocity,
+                     acceleration=lim.acceleration, effort=lim.effort,
+                     start=(q_start, np.zeros(n)), goal=(q_goal, np.zeros(n)),
+                     duration=None, fixed=False, weights=(1.0, 0.0))
+    s = np.linspace(0.0, 1.0, N + 1)[:, None]
     d = q_goal - q_start
-    for k in range(N + 1):
-        s = k / N
-        w.append(X[k])
-        lbw.append(x_lo)
-        ubw.append(x_hi)
-        w0.append(np.concatenate([q_start + d * (3 * s**2 - 2 * s**3),
-                                  d * (6 * s - 6 * s**2) / T0 / vmax,
-                                  d * (6 - 12 * s) / T0**2 / ascale, [T0]]))
-        if k < N:
-            w.append(U[k])
-            lbw.append(np.full(nu, -np.inf))
-            ubw.append(np.full(nu, np.inf))
-            da = -12 * d / N / T0**2 / ascale
-            if scheme == "trapezoidal":
-                w0.append(da)
-            else:
-                x_a, x_b = w0[-1], w0[-1]  # the midpoint guess: the node's state
-                w0.append(np.concatenate([x_a[:n], x_b[n:2 * n], da / 2, da]))
-
-    def split(xk):
-        return xk[:n], xk[n:2 * n] * vmax, xk[2 * n:3 * n] * ascale, xk[3 * n]
-
-    g, lbg, ubg, eq = [], [], [], []
-    start = np.concatenate([q_start, np.zeros(n)])
-    goal = np.concatenate([q_goal, np.zeros(n)])
-
-    def add(expr, lo, hi, equality):
-        g.append(expr)
-        lbg.append(np.broadcast_to(lo, expr.shape[0]).astype(float))
-        ubg.append(np.broadcast_to(hi, expr.shape[0]).astype(float))
-        eq.extend([equality] * expr.shape[0])
-
-    for k in range(N):
-        q, v, a, T = split(X[k])
-        h = T / N
-        u = U[k] if scheme == "trapezoidal" else U[k][2 * n:]
-        q1, v1, a1, mid = integrate(scheme, q, v, a, u, h, ascale)
-        nxt = ca.vertcat(q1, v1 / vmax, a1 / ascale, T)
-        add(X[k + 1] - nxt, 0.0, 0.0, True)
-        if k == 0:
-            add(ca.vertcat(q, X[0][n:2 * n]), start, start, True)
-        add(rnea(q, v, a) / emax, -1.0, 1.0, False)
-        if mid is not None:
-            qm, vm, am = mid
-            qm_var, vm_var = U[k][:n], U[k][n:2 * n] * vmax
-            add(ca.vertcat(qm_var - qm, (vm_var - vm) / vmax), 0.0, 0.0, True)
-            add(ca.vertcat(rnea(qm_var, vm_var, am) / emax, vm_var / vmax, am / ascale),
-                -1.0, 1.0, False)
-    q, v, a, _ = split(X[N])
-    add(ca.vertcat(q, X[N][n:2 * n]), goal, goal, True)
-    add(rnea(q, v, a) / emax, -1.0, 1.0, False)
-    return {"nlp": {"x": ca.vertcat(*w), "f": X[0][3 * n], "g": ca.vertcat(*g)},
-            "x0": np.concatenate(w0), "lbx": np.concatenate(lbw), "ubx": np.concatenate(ubw),
-            "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg), "equality": eq,
-            "T": 3 * n, "goal_rows": slice(sum(e.shape[0] for e in g[:-2]),
-                                           sum(e.shape[0] for e in g[:-2]) + n)}
+    q, qd, qdd = q_start + d * (3 * s**2 - 2 * s**3), d * (6 * s - 6 * s**2), d * (6 - 12 * s)
+    mid = (q[:-1], qd[:-1], qdd[:-1]) if scheme == "hermite_simpson" else None
+    x0 = st.point(nlp, 1.0, q, qd, qdd, mid)
+    goal = nlp.rows["goal"].ravel()
+    return {"nlp": nlp.nlp, "x0": x0, "p": num.p, "lbx": num.lbx, "ubx": num.ubx,
+            "lbg": num.lbg, "ubg": num.ubg, "equality": nlp.equality,
+            "T": int(nlp.x_index[0, 3 * n]), "goal_rows": slice(int(goal[0]), int(goal[0]) + n)}
 
 
 def make_solver(stage: dict, solver: str, hot: bool = False) -> ca.Function:
@@ -199,7 +111,6 @@ def stage_case(scheme: str, N: int, solver: str) -> dict:
     import planner
 
     problem = planner.load_scenario(SCENARIO)
-    check_integration()
     t0 = time.perf_counter()
     stage = stage_nlp(problem, N, scheme)
     try:
@@ -207,7 +118,7 @@ def stage_case(scheme: str, N: int, solver: str) -> dict:
     except RuntimeError as exc:
         return {"error": str(exc).strip().splitlines()[-1][:300]}
     build = time.perf_counter() - t0
-    args = {k: stage[k] for k in ("x0", "lbx", "ubx", "lbg", "ubg")}
+    args = {k: stage[k] for k in ("x0", "p", "lbx", "ubx", "lbg", "ubg")}
 
     def once(fn, a):
         t = time.perf_counter()
@@ -325,7 +236,7 @@ def aim_case(what: str, scheme: str, N: int = 100, reps: int = 5) -> dict:
     problem = planner.load_scenario(SCENARIO)
     stage = stage_nlp(problem, N, scheme)
     S = make_solver(stage, what)
-    args = {k: stage[k] for k in ("x0", "lbx", "ubx", "lbg", "ubg")}
+    args = {k: stage[k] for k in ("x0", "p", "lbx", "ubx", "lbg", "ubg")}
     S(**args)
     walls, cpus = [], []
     for _ in range(reps):
@@ -383,7 +294,7 @@ def jit_case(solver: str, scheme: str, N: int) -> dict:
                      "fatrop.print_level": 0, "fatrop.tol": TOL})
     t0 = time.perf_counter()
     S = ca.nlpsol("jit_" + solver, solver, stage["nlp"], opts)
-    args = {k: stage[k] for k in ("x0", "lbx", "ubx", "lbg", "ubg")}
+    args = {k: stage[k] for k in ("x0", "p", "lbx", "ubx", "lbg", "ubg")}
     sol = S(**args)
     build = time.perf_counter() - t0
     walls, cpus = [], []
@@ -398,6 +309,85 @@ def jit_case(solver: str, scheme: str, N: int) -> dict:
             "duration": float(np.array(sol["x"]).ravel()[stage["T"]]),
             "wall_min": min(walls), "cpu_min": min(cpus),
             "eval_wall_last": sum(v for k, v in st.items() if k.startswith("t_wall_nlp"))}
+
+
+# -- the planner's own path: collocation.solver ipopt against fatrop ------------------
+
+PLANNER_SCENARIOS = ("reference", "minimum_torque", "weighted", "payload")
+PLANNER_RUNS = (("ipopt", "trapezoidal"), ("fatrop", "trapezoidal"),
+                ("ipopt", "hermite_simpson"))
+
+
+def planner_case(name: str, solver: str, scheme: str, reps: int = 3) -> dict:
+    """``planner.collocation.solve`` on a shipped scenario (its mesh) with ``solver`` and
+    ``scheme``: the cold solve (first in the process after ``clear_cache``: build, solve,
+    check between points and its re-solves, verification) and warm ones (the NLP and
+    solver built; median wall, min CPU of ``reps``)."""
+    import planner
+    from planner.collocation import clear_cache, solve
+    from planner.scenario import with_options
+
+    problem = with_options(planner.load_scenario(ROOT / "scenarios" / f"{name}.yaml"),
+                           scheme=scheme, solver=solver)
+    clear_cache()
+    c0, t0 = time.process_time(), time.perf_counter()
+    r = solve(problem)
+    cold, cold_cpu = time.perf_counter() - t0, time.process_time() - c0
+    walls, cpus, its = [], [], []
+    for _ in range(reps):
+        c0, t0 = time.process_time(), time.perf_counter()
+        w = solve(problem)
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+        its.append(w.iterations)
+    return {"success": r.success, "status": str(r.status), "solver_status": r.solver_status,
+            "iterations": r.iterations, "warm_iterations": its[0],
+            "resolves": (r.verification or {}).get("resolves"),
+            "duration": r.duration if r.success else None,
+            "objective": r.objective if r.success else None, "intervals": r.intervals,
+            "build": r.build_time, "cold": cold, "cold_cpu": cold_cpu,
+            "warm": statistics.median(walls), "warm_cpu": min(cpus),
+            "message": r.message[:160]}
+
+
+def planner_report() -> str:
+    load_start = ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    lines = [machine(["casadi", "numpy"]), "",
+             f"Load average {load_start} at the start: the machine (2 cores) was shared with "
+             "other engineers' runs; wall times are inflated and noisy, CPU times and "
+             "iteration counts are the robust numbers. Each row is a fresh process: "
+             "`planner.collocation.solve` on the scenario as shipped (its mesh) with "
+             "`collocation.solver` and `collocation.scheme` replaced; *cold*: the first solve "
+             "after `clear_cache()` (NLP and solver built; IPOPT's compiled kernels come "
+             "from the disk cache), *warm*: 3 more solves of the same problem (median wall, "
+             "min CPU); both include the check between points, its re-solves and the "
+             "verification.", "",
+             "| scenario | solver | scheme | N | status | iterations | re-solves | "
+             "duration [s] | vs 0.620196 | objective | cold wall [s] | cold CPU [s] | "
+             "warm wall [s] | warm CPU [s] |",
+             "|---|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for name in PLANNER_SCENARIOS:
+        for solver, scheme in PLANNER_RUNS:
+            r = run("planner", name, solver, scheme)
+            if "error" in r:
+                lines.append(f"| {name} | {solver} | {scheme} | | error: {r['error']} |"
+                             + " |" * 9)
+            elif not r["success"]:
+                lines.append(f"| {name} | {solver} | {scheme} | {r['intervals']} | "
+                             f"{r['status']}: {r['solver_status']} | {r['iterations']} | "
+                             f"{r['resolves']} | – | – | – | {r['cold']:.3f} | "
+                             f"{r['cold_cpu']:.3f} | {r['warm']:.3f} | {r['warm_cpu']:.3f} |")
+            else:
+                vs = pct(r["duration"]) if name == "reference" else "–"
+                lines.append(f"| {name} | {solver} | {scheme} | {r['intervals']} | "
+                             f"{r['status']} | {r['iterations']} | {r['resolves']} | "
+                             f"{r['duration']:.6f} | {vs} | {r['objective']:.6f} | "
+                             f"{r['cold']:.3f} | {r['cold_cpu']:.3f} | {r['warm']:.3f} | "
+                             f"{r['warm_cpu']:.3f} |")
+            print(lines[-1], flush=True)
+    load_end = ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    lines += ["", f"Load average at the end: {load_end}."]
+    return "\n".join(lines) + "\n"
 
 
 # -- driver -----------------------------------------------------------------------------
@@ -462,9 +452,19 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--no-write", action="store_true", help="print only")
     p.add_argument("--one", nargs="+", help=argparse.SUPPRESS)
+    p.add_argument("--planner", action="store_true",
+                   help="only the planner's path: collocation.solver ipopt against fatrop "
+                        "on the shipped joint-space scenarios")
     p.add_argument("--aim", action="store_true",
                    help="only the warm N = 100 solves against the 0.1 s aim")
     args = p.parse_args()
+    if args.planner:
+        text = ("## IPOPT against FATROP through the planner (`benchmarks/bench_fatrop.py "
+                "--planner`)\n\n" + planner_report())
+        print(text)
+        if not args.no_write:
+            write_section("bench_fatrop_planner", text)
+        return
     if args.aim:
         text = ("## The warm N = 100 aim (`benchmarks/bench_fatrop.py --aim`)\n\n"
                 + aim_report())
@@ -475,6 +475,9 @@ def main() -> None:
     if args.one:
         if args.one[0] == "jit":
             print(json.dumps(jit_case(args.one[1], args.one[2], int(args.one[3]))))
+            return
+        if args.one[0] == "planner":
+            print(json.dumps(planner_case(*args.one[1:4])))
             return
         if args.one[0] == "aim":
             print(json.dumps(aim_case(args.one[1], args.one[2])))
