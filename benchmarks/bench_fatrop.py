@@ -6,8 +6,8 @@ Part 1 (``stage``): the reference scenario (``scenarios/reference.yaml``, read w
 (built by ``planner.collocation.stage``, the library's one copy of the formulation):
 variables ordered x0, u0, x1, u1, ..., xN with the state x_k = (q, qd, qdd, T) scaled by
 the model's scales (the free duration T a state with T_{k+1} = T_k), the control u_k
-the acceleration's increment over the interval (trapezoidal: piecewise-linear acceleration, the exact
-triple integral of a constant jerk) or the midpoint acceleration and the increment
+the acceleration's increment over the interval (trapezoidal: piecewise-linear
+acceleration, the exact triple integral of a constant jerk) or the midpoint acceleration and the increment
 (Hermite–Simpson: the quadratic acceleration through node, midpoint and node, integrated
 exactly), constraints ordered stage by stage: the dynamics gap x_{k+1} - F(x_k, u_k), the
 start conditions (stage 0), then the stage's path constraints (efforts
