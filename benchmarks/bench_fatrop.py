@@ -5,22 +5,22 @@ Part 1 (``stage``): the reference scenario (``scenarios/reference.yaml``, read w
 ``planner.load_scenario``) written in the stage form FATROP's structure detection needs
 (built by ``planner.collocation.stage``, the library's one copy of the formulation):
 variables ordered x0, u0, x1, u1, ..., xN with the state x_k = (q, qd, qdd, T) scaled by
-the model's scales (the free duration T a state with T_{k+1} = T_k), the control u_k
-the acceleration's increment over the interval (trapezoidal: piecewise-linear
-acceleration, the exact triple integral of a constant jerk) or the midpoint acceleration and the increment
-(Hermite–Simpson: the quadratic acceleration through node, midpoint and node, integrated
-exactly), constraints ordered stage by stage: the dynamics gap x_{k+1} - F(x_k, u_k), the
-start conditions (stage 0), then the stage's path constraints (efforts
+the model's scales (the free duration T a state with T_{k+1} = T_k), the control u_k the
+acceleration's increment over the interval (trapezoidal: piecewise-linear acceleration,
+the exact triple integral of a constant jerk) or the midpoint acceleration and the
+increment (Hermite–Simpson: the quadratic acceleration through node, midpoint and node,
+integrated exactly), constraints ordered stage by stage: the dynamics gap x_{k+1} -
+F(x_k, u_k), the start conditions (stage 0), then the stage's path constraints (efforts
 rnea(q, qd, qdd) / effort limit in [-1, 1] at the node and, Hermite–Simpson, at the
 midpoint, with the midpoint's velocity and acceleration); the goal and the last node's
 efforts close the list. Both solvers get this one NLP (CasADi SX, expanded, exact
-Hessian) and tolerance 1e-8, from the same guess (a cubic rest-to-rest motion over
-1 s). *Cold*: build + first solve in the process; *warm*: the same solve again with the
-solver built (median of 2); *hot*: the goal of the first joint moved by 0.01 rad, solved
-from the previous solution and its multipliers (IPOPT with its warm-start options and
-barrier 1e-9; FATROP, which has no warm-start option through CasADi, from the same
-``x0``, ``lam_x0``, ``lam_g0`` with barrier 1e-5), one solve. Bounds hold at the
-points only (no check between points).
+Hessian) and tolerance 1e-8, from the same guess (a cubic rest-to-rest motion over 1 s).
+*Cold*: build + first solve in the process; *warm*: the same solve again with the solver
+built (median of 2); *hot*: the goal of the first joint moved by 0.01 rad, solved from
+the previous solution and its multipliers (IPOPT with its warm-start options and barrier
+1e-9; FATROP, which has no warm-start option through CasADi, from the same ``x0``,
+``lam_x0``, ``lam_g0`` with barrier 1e-5), one solve. Bounds hold at the points only (no
+check between points).
 
 Part 2 (``ipopt``): the planner's own NLP (``planner.plan``, N = 100, Hermite–Simpson)
 with one IPOPT option changed at a time from ``planner.collocation.ipopt.BASE_OPTIONS``;
