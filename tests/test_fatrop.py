@@ -120,6 +120,23 @@ def test_the_check_between_points_tightens_fatrop_bounds(chula2):
     assert refined.duration > strict.trajectory.duration
 
 
+def test_a_fatrop_failure_is_a_failed_result_naming_its_status(chula2, monkeypatch):
+    from planner.collocation import clear_cache, fatrop
+
+    clear_cache()  # a solver made with the iteration limit below
+    monkeypatch.setattr(fatrop, "MAX_ITERATIONS", 3)
+    try:
+        r = solve(reference_problem(chula2, "trapezoidal", 10, collocation=CollocationOptions(
+            scheme="trapezoidal", intervals=10, solver="fatrop")))
+    finally:
+        clear_cache()
+    assert not r.success
+    assert r.status == Status.ITERATION_LIMIT
+    assert r.solver_status == "FATROP 1 (maximum iterations exceeded)"
+    assert r.message.startswith("FATROP 1 (maximum iterations exceeded)")
+    assert r.trajectory is not None  # the last iterate, for the report
+
+
 @pytest.mark.parametrize("scenario, extra, what", [
     ("reference.yaml", [], "collocation.scheme trapezoidal only, got hermite_simpson"),
     ("table_reach.yaml", ["--scheme", "trapezoidal"], "not tool targets"),

@@ -302,11 +302,10 @@ class FatropSolve(CollocationSolve):
         return f"{count} interval bounds" if count else ""
 
     def plan_status(self, status: str) -> Status:
-        att = self.attempts[-1]
-        stats_word = att.status
-        if "maximum iterations" in stats_word:
+        """The plan status of a failed attempt's ``FATROP <flag> (<words>)``."""
+        if "maximum iterations" in status:
             return Status.ITERATION_LIMIT
-        if "infeasib" in stats_word:
+        if "infeasib" in status:
             return Status.INFEASIBLE
         return Status.SOLVER_FAILED
 
