@@ -17,7 +17,9 @@ guess), :mod:`~planner.collocation.ipopt` (running IPOPT),
 :mod:`~planner.collocation.solution` (reading a solution, its trajectory),
 :mod:`~planner.collocation.verify` (defects, integration error),
 :mod:`~planner.collocation.diagnose` (why a solve failed),
-:mod:`~planner.collocation.method` (the method object). The check between points is
+:mod:`~planner.collocation.method` (the method object), :mod:`~planner.collocation.stage`
+and :mod:`~planner.collocation.fatrop` (the stage-form NLP and its FATROP solve, for
+``collocation.solver: fatrop``). The check between points is
 :mod:`planner.check`, shared with the retiming; the caches are :mod:`planner.caches`.
 """
 
