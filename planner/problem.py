@@ -19,8 +19,10 @@ from planner.robot import Robot
 
 Scheme = Literal["hermite_simpson", "trapezoidal"]
 Method = Literal["collocation", "retime"]
+Solver = Literal["ipopt", "fatrop"]
 SCHEMES: tuple[str, ...] = get_args(Scheme)
 METHODS: tuple[str, ...] = get_args(Method)
+SOLVERS: tuple[str, ...] = get_args(Solver)
 MAX_DURATION = 3600.0  # [s]
 MAX_WEIGHT = 1e6  # of an objective term
 MAX_ROWS = 2_000_000  # samples per exported file: beyond this the files are too large to use
@@ -115,6 +117,8 @@ class CollocationOptions:
             mesh is refined where the error is.
         max_intervals: the most intervals mesh refinement may reach.
         mesh_rounds: how many times the mesh may be refined (0: never).
+        solver: the NLP solver: 'ipopt', or 'fatrop' on the stage-form transcription
+            (trapezoidal scheme, joint-space targets; see ``planner.collocation.fatrop``).
     """
 
     scheme: Scheme = option("hermite_simpson", key="collocation.scheme", choices=SCHEMES)
@@ -127,6 +131,7 @@ class CollocationOptions:
     interior_bounds: bool = option(True)
     refine_rounds: int = option(6, low=0, high=100)
     scale_objective: bool = option(True)
+    solver: Solver = option("ipopt", key="collocation.solver", choices=SOLVERS)
 
 
 @dataclass(frozen=True)

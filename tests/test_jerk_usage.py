@@ -94,9 +94,10 @@ def test_usage_fractions_and_times(chula2):
 
 
 def test_effort_rate_with_friction_and_armature(chula2):
-    """Viscous friction adds ``viscous qdd``, armature ``armature qddd``, Coulomb friction
-    nothing (away from qd = 0): against Pinocchio's rnea (armature included) by central
-    differences, plus the closed-form viscous term."""
+    """Viscous friction adds ``viscous qdd``, armature ``armature qddd``, the smooth
+    Coulomb friction ``c tanh(qd / w)`` adds ``c / w (1 - tanh²(qd / w)) qdd``: against
+    Pinocchio's rnea (armature included) by central differences, plus the closed-form
+    friction terms."""
     from dataclasses import replace
 
     from planner.robot import Robot
@@ -120,6 +121,8 @@ def test_effort_rate_with_friction_and_armature(chula2):
 
     fd = np.array([(tau(tk + h) - tau(tk - h)) / (2 * h) for tk in t])
     fd += np.array([j.viscous for j in joints]) * qdd
+    c, w = np.array([j.coulomb for j in joints]), np.array([j.coulomb_width for j in joints])
+    fd += c / w * (1.0 - np.tanh(qd / w) ** 2) * qdd
     scale = np.max(np.abs(fd), axis=0) + 1.0
     assert np.max(np.abs(ours - fd) / scale) <= 1e-6
 

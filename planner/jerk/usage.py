@@ -7,9 +7,10 @@ The effort rate is the exact time derivative of the inverse dynamics along the m
         + \frac{\partial\,\mathrm{rnea}}{\partial \dot q}\,\ddot q
         + \frac{\partial\,\mathrm{rnea}}{\partial \ddot q}\,\dddot q ,
 
-one forward-mode directional derivative of the robot's CasADi ``rnea`` (Coulomb friction
-``c sign(qd)`` contributes nothing: its derivative is zero away from qd = 0 and the
-effort steps there, which no rate bound can describe).
+one forward-mode directional derivative of the robot's CasADi ``rnea``, Coulomb friction
+included as the dynamics model it (``c tanh(qd / w)``, whose rate is
+``c / w (1 - tanh²(qd / w)) qdd``: large where a joint reverses, which an effort-rate
+limit then slows down).
 
 Usage is ``max |x| / bound`` per joint, 0 where a joint has no bound (``inf``).
 """
