@@ -366,8 +366,7 @@ def test_shipped_sweeps_read_and_validate():
 def test_the_shipped_payload_sweep_on_a_subset(tmp_path, pool):
     path = ROOT / "scenarios" / "sweeps" / "payload_sweep.yaml"
     result = planner.sweep(path, tmp_path, executor=pool, cases=[0, 3],
-                           overrides={"collocation.scheme": "trapezoidal",
-                                      "collocation.intervals": 10})
+                           overrides={"collocation.intervals": 20})
     rows = {r["case"]: r for r in result.rows}
     assert sorted(rows) == [0, 3] and all(r["success"] for r in rows.values())
     # carrying 1.5 kg is slower than carrying nothing
