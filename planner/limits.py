@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,6 +28,39 @@ class LimitScales:
     effort_scale: float = option(1.0, key="limits.effort_scale", positive=True, high=1.0)
 
 
+@dataclass(frozen=True)
+class RateLimits:
+    """Jerk and effort-rate limits of a problem, beside or instead of the model's.
+
+    Attributes:
+        jerk: |qddd| bound per joint [rad/s^3 or m/s^3], replacing the model's
+            ``limits.jerk``; None: the model's.
+        jerk_scale: factor in (0, 1] on the jerk limits in force.
+        effort_rate: |d tau/dt| bound per joint [N m/s or N/s], replacing the model's
+            ``limits.effort_rate``; None: the model's.
+        effort_rate_scale: factor in (0, 1] on the effort-rate limits in force.
+    """
+
+    jerk: tuple[float, ...] | None = option(None, kind=tuple, key="limits.jerk",
+                                            positive=True, optional=True)
+    jerk_scale: float = option(1.0, key="limits.jerk_scale", positive=True, high=1.0)
+    effort_rate: tuple[float, ...] | None = option(None, kind=tuple, key="limits.effort_rate",
+                                                   positive=True, optional=True)
+    effort_rate_scale: float = option(1.0, key="limits.effort_rate_scale", positive=True,
+                                      high=1.0)
+
+    def effective(self, model: RobotModel) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """(jerk, effort_rate) in force, each shape (n,) with +inf where a joint has no
+        bound, or None when no joint has one."""
+        out = []
+        for given, of_model, scale in ((self.jerk, model.jerk_limits(), self.jerk_scale),
+                                       (self.effort_rate, model.effort_rate_limits(),
+                                        self.effort_rate_scale)):
+            bound = (np.asarray(given, float) if given is not None else of_model) * scale
+            out.append(bound if np.any(np.isfinite(bound)) else None)
+        return out[0], out[1]
+
+
 @dataclass(frozen=True, eq=False)
 class Limits:
     """Bounds per joint, each shape (n,).
@@ -38,6 +72,10 @@ class Limits:
         effort: |tau| bounds [N m or N].
         scales: the scales these bounds were derived with from a model's limits
             (:meth:`from_model`), or None for bounds given directly.
+        jerk: |qddd| bounds [rad/s^3 or m/s^3], +inf where a joint has none; None when
+            no joint has one (then the motion is planned without jerk limits).
+        effort_rate: |d tau/dt| bounds [N m/s or N/s], likewise.
+        rates: the jerk and effort-rate settings these were derived with, or None.
     """
 
     lower: np.ndarray
@@ -46,6 +84,9 @@ class Limits:
     acceleration: np.ndarray
     effort: np.ndarray
     scales: LimitScales | None = None
+    jerk: np.ndarray | None = None
+    effort_rate: np.ndarray | None = None
+    rates: RateLimits | None = None
 
     @classmethod
     def from_model(
@@ -56,9 +97,11 @@ class Limits:
         velocity_scale: float | None = None,
         acceleration_scale: float | None = None,
         effort_scale: float | None = None,
+        rates: RateLimits | None = None,
     ) -> Limits:
         """The model's limits, velocity, acceleration and effort scaled by ``scales``
-        (or by the keyword factors, each 1 when not given)."""
+        (or by the keyword factors, each 1 when not given); jerk and effort rate from
+        ``rates`` (default: the model's, unscaled)."""
         if scales is None:
             given = {"velocity_scale": velocity_scale, "acceleration_scale": acceleration_scale,
                      "effort_scale": effort_scale}
@@ -70,7 +113,13 @@ class Limits:
             acceleration=model.acceleration_limits() * scales.acceleration_scale,
             effort=model.effort_limits() * scales.effort_scale,
             scales=scales,
+            **_rate_fields(model, rates),
         )
+
+    @property
+    def has_rates(self) -> bool:
+        """Whether a jerk or effort-rate limit is in force."""
+        return self.jerk is not None or self.effort_rate is not None
 
     @property
     def n(self) -> int:
@@ -81,13 +130,33 @@ class Limits:
         return (q >= self.lower - tol) & (q <= self.upper + tol)
 
     def per_joint(self, joint_names: tuple[str, ...]) -> dict[str, dict[str, float]]:
-        """{joint: {'lower', 'upper', 'velocity', 'acceleration', 'effort'}} [SI units];
-        an acceleration without a bound is +inf."""
+        """{joint: {'lower', 'upper', 'velocity', 'acceleration', 'effort'}} [SI units],
+        with 'jerk' and 'effort_rate' when such limits are in force; a limit without a
+        bound is +inf."""
         return {name: {"lower": float(self.lower[j]), "upper": float(self.upper[j]),
                        "velocity": float(self.velocity[j]),
                        "acceleration": float(self.acceleration[j]),
-                       "effort": float(self.effort[j])}
+                       "effort": float(self.effort[j]),
+                       **{k: float(getattr(self, k)[j]) for k in ("jerk", "effort_rate")
+                          if getattr(self, k) is not None}}
                 for j, name in enumerate(joint_names)}
+
+    def scale_dict(self) -> dict[str, float] | None:
+        """The scales these limits were derived with, by key (jerk and effort-rate
+        scales only when such a limit is in force), or None."""
+        if self.scales is None:
+            return None
+        out = dataclasses.asdict(self.scales)
+        if self.has_rates:
+            rates = self.rates or RateLimits()
+            out.update(jerk_scale=rates.jerk_scale, effort_rate_scale=rates.effort_rate_scale)
+        return out
+
+
+def _rate_fields(model: RobotModel, rates: RateLimits | None) -> dict:
+    jerk, effort_rate = (rates or RateLimits()).effective(model)
+    return {"jerk": jerk, "effort_rate": effort_rate,
+            "rates": rates if jerk is not None or effort_rate is not None else None}
 
 
 POSITION_TOLERANCE = 1e-9  # [rad or m]

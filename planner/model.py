@@ -27,6 +27,8 @@ class JointLimits:
         velocity: |qd| bound [rad/s or m/s].
         acceleration: |qdd| bound [rad/s^2 or m/s^2], or None for no bound.
         effort: |tau| bound [N m or N].
+        jerk: |qddd| bound [rad/s^3 or m/s^3], or None for no bound.
+        effort_rate: |d tau/dt| bound [N m/s or N/s], or None for no bound.
     """
 
     lower: float
@@ -34,6 +36,8 @@ class JointLimits:
     velocity: float
     acceleration: float | None
     effort: float
+    jerk: float | None = None
+    effort_rate: float | None = None
 
 
 @dataclass(frozen=True)
@@ -155,6 +159,16 @@ class RobotModel:
 
     def effort_limits(self) -> np.ndarray:
         return np.array([j.limits.effort for j in self.joints])
+
+    def jerk_limits(self) -> np.ndarray:
+        """Jerk bounds, +inf where a joint gives none, shape (n,)."""
+        return np.array([np.inf if j.limits.jerk is None else j.limits.jerk
+                         for j in self.joints])
+
+    def effort_rate_limits(self) -> np.ndarray:
+        """Effort-rate bounds, +inf where a joint gives none, shape (n,)."""
+        return np.array([np.inf if j.limits.effort_rate is None else j.limits.effort_rate
+                         for j in self.joints])
 
 
 def inertia_matrix(six: tuple[float, ...]) -> np.ndarray:

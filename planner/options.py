@@ -38,6 +38,8 @@ class Spec:
         nonnegative: a number must not be negative.
         choices: the allowed texts, or None for any.
         optional: None is allowed (and means "the default choice").
+        A ``tuple`` option is a list of numbers (each checked like a float option; its
+        length is the reader's to check, for it depends on the robot).
     """
 
     kind: type
@@ -77,6 +79,15 @@ class Spec:
                 return f"must be a finite number, got {float(value)}"
             return range_problem(float(value), positive=self.positive,
                                  nonnegative=self.nonnegative, low=self.low, high=self.high)
+        if self.kind is tuple:
+            if not isinstance(value, list | tuple | np.ndarray):
+                return f"must be a list of numbers, got {kind_of(value)}"
+            number = dataclasses.replace(self, kind=float)
+            for i, x in enumerate(value):
+                reason = number.problem(x)
+                if reason:
+                    return f"entry {i} {reason}"
+            return None
         if self.kind is bool:
             return None if isinstance(value, bool) else (
                 f"must be true or false, got {kind_of(value)}")
@@ -88,8 +99,8 @@ class Spec:
         """What the option takes, as words after 'must be'."""
         if self.kind is int and self.low is not None and self.high is not None:
             return f"an integer from {self.low:g} to {self.high:g}"
-        return {int: "an integer", float: "a number", bool: "true or false"}.get(self.kind,
-                                                                                  "text")
+        return {int: "an integer", float: "a number", bool: "true or false",
+                tuple: "a list of numbers"}.get(self.kind, "text")
 
 
 def option(default: Any, *, kind: type | None = None, **spec: Any) -> Any:

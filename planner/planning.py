@@ -67,7 +67,7 @@ def plan(problem: Problem | str | os.PathLike, *,
         return PlanResult(success=False, status=Status.INFEASIBLE, message=impossible,
                           problem=problem, method=problem.method)
     check_rows(problem)
-    solve = METHODS[problem.method]
+    solve = method_of(problem)
     result = solve(problem, progress=progress)
     if not result.success:
         hint = gravity_hint(problem) or duration_hint(problem, solve, result)
@@ -77,6 +77,17 @@ def plan(problem: Problem | str | os.PathLike, *,
     if problem.method == "collocation" and problem.objective.kind == "minimum_time":
         result.baseline = compute_baseline(result)
     return result
+
+
+def method_of(problem: Problem) -> Callable[..., PlanResult]:
+    """The solve function of ``problem``: its entry of :data:`METHODS`, or the
+    jerk-limited method of the same name when a jerk or effort-rate limit is in force
+    (:mod:`planner.jerk.method`)."""
+    if problem.limits.has_rates:
+        from planner.jerk.method import solve as solve_jerk
+
+        return solve_jerk
+    return METHODS[problem.method]
 
 
 def duration_hint(problem: Problem, solve: Callable[..., PlanResult],
@@ -176,4 +187,5 @@ def gravity_hint(problem: Problem) -> str:
     return f"{overloads[0]} (effort_scale too low?)" if overloads else ""
 
 
-__all__ = ["METHODS", "compute_baseline", "gravity_hint", "plan", "reach_failure", "reach_radius"]
+__all__ = ["METHODS", "compute_baseline", "gravity_hint", "method_of", "plan", "reach_failure",
+           "reach_radius"]

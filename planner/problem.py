@@ -185,6 +185,8 @@ class Problem:
                                           and self.scales not in (None, self.limits.scales))
         if derived:  # none given, or derived with other scales (a replaced ``scales``)
             scales = self.scales or LimitScales()
-            object.__setattr__(self, "limits", Limits.from_model(self.robot.model, scales))
+            rates = None if self.limits is None else self.limits.rates  # kept when rescaled
+            object.__setattr__(self, "limits", Limits.from_model(self.robot.model, scales,
+                                                                 rates=rates))
         if self.scales is None:
             object.__setattr__(self, "scales", self.limits.scales)

@@ -12,12 +12,12 @@ import pytest
 import planner.collocation
 from planner.errors import InputError
 from planner.feasibility import duration_failure, gravity_failure, leaves_range
+from planner.io.scenario import load_scenario
 from planner.limits import Limits
 from planner.model import Payload
 from planner.planning import plan
 from planner.problem import JointTarget, Problem
 from planner.robot import Robot
-from planner.io.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 GOAL = np.array([1.5, -1.0, -0.15, 1.0, 0.5])

@@ -120,7 +120,7 @@ def _read_joint(r: Reader) -> Joint:
     theta = dh.number("theta", 0.0, angle=True)
 
     lim = r.sub("limits")
-    lim.check_keys(("position", "velocity", "acceleration", "effort"))
+    lim.check_keys(("position", "velocity", "acceleration", "effort", "jerk", "effort_rate"))
     pos = lim.vector("position", 2, angle=jtype == "revolute")
     if pos[0] > pos[1]:
         lim.error(f"lower bound {pos[0]:g} is above upper bound {pos[1]:g}", "position")
@@ -132,6 +132,8 @@ def _read_joint(r: Reader) -> Joint:
     if lim.has("acceleration"):  # omitted: no bound; written empty: an error
         acceleration = lim.number("acceleration", positive=True)
     effort = lim.number("effort", positive=True)
+    jerk, effort_rate = (lim.number(key, positive=True) if lim.has(key) else None
+                         for key in ("jerk", "effort_rate"))  # omitted: no bound
 
     link = r.sub("link")
     link.check_keys(("mass", "com", "inertia"))
@@ -150,7 +152,7 @@ def _read_joint(r: Reader) -> Joint:
 
     return Joint(
         name=name, type=jtype, a=a, alpha=alpha, d=d, theta=theta,
-        limits=JointLimits(pos[0], pos[1], velocity, acceleration, effort),
+        limits=JointLimits(pos[0], pos[1], velocity, acceleration, effort, jerk, effort_rate),
         mass=mass, com=com, inertia=inertia,
         viscous=viscous, coulomb=coulomb, armature=armature,
     )

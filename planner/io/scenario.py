@@ -12,6 +12,7 @@ every key; in short::
     goal: {positions: [...]}       # or {tool_position: [x, y, z], tool_axis: [0, 0, -1]}
     via: [...]                     # collocation: points to pass, each like a goal
     limits: {velocity_scale: 1, acceleration_scale: 1, effort_scale: 1}   # in (0, 1]
+    #        jerk: [...], jerk_scale: 1, effort_rate: [...], effort_rate_scale: 1
     method: collocation            # collocation | retime
     path: [[...], ...]             # retime: joint waypoints between start and goal
     collocation: {scheme: hermite_simpson, intervals: 50}
@@ -35,8 +36,8 @@ from planner.io.model_file import load_model, read_payload
 from planner.io.targets import read_path, read_target
 from planner.io.trajectory_files import rows_problem
 from planner.io.yaml_reader import Reader, load_yaml, read_fields, read_value
-from planner.limits import Limits, LimitScales
-from planner.options import default_of, replace_checked, spec_of
+from planner.limits import Limits, LimitScales, RateLimits
+from planner.options import default_of, fields_with_spec, replace_checked, spec_of
 from planner.problem import CollocationOptions, Objective, Problem, RetimeOptions, ToolTarget
 from planner.robot import Robot
 
@@ -83,8 +84,8 @@ def read_scenario(data: Any, path: Path) -> Problem:
     description = root.text("description", "")
     del description  # free text for the reader of the file
     top = read_fields(root, Problem, check_keys=False)  # method, duration
-    scales = LimitScales(**read_fields(root.sub("limits", None), LimitScales))
-    limits = Limits.from_model(robot.model, scales)
+    scales, rates = _read_limits(root, robot)
+    limits = Limits.from_model(robot.model, scales, rates=rates)
     method = top.get("method", default_of(Problem, "method"))
     objective = _read_objective(root)
     duration = top.get("duration")
@@ -162,6 +163,22 @@ def _read_robot(root: Reader, path: Path) -> Robot:
     if pay is not None:
         model = dataclasses.replace(model, payload=read_payload(pay, mass=None))
     return Robot(model)
+
+
+def _read_limits(root: Reader, robot: Robot) -> tuple[LimitScales, RateLimits | None]:
+    """The ``limits`` mapping: the scales, and the jerk and effort-rate settings (None
+    when none is written)."""
+    lim = root.sub("limits", None)
+    if lim is None:
+        return LimitScales(), None
+    lim.check_keys([spec.name for cls in (LimitScales, RateLimits)
+                    for spec in fields_with_spec(cls).values()])
+    scales = LimitScales(**read_fields(lim, LimitScales, check_keys=False))
+    given = read_fields(lim, RateLimits, check_keys=False)
+    for key in ("jerk", "effort_rate"):
+        if key in given and len(given[key]) != robot.n:
+            lim.error(f"must have {robot.n} entries, one per joint, got {len(given[key])}", key)
+    return scales, (RateLimits(**given) if given else None)
 
 
 def _read_name(root: Reader, path: Path) -> str:

@@ -21,7 +21,7 @@ from ruamel.yaml.error import MarkedYAMLError, YAMLError
 from ruamel.yaml.nodes import SequenceNode
 
 from planner.errors import InputError
-from planner.options import choice_problem, exact, fields_with_spec, kind_of, range_problem
+from planner.options import choice_problem, fields_with_spec, kind_of, range_problem
 
 # Entries in one list, checked while the file is parsed (before anything is converted):
 # no scenario or model needs more, and a huge list would take minutes to read
@@ -376,6 +376,8 @@ def read_value(r: Reader, key: str, spec: Any) -> Any:
         if x is None:
             r.error(f"must be {number_problem(value)}", key)
         value = x
+    elif spec.kind is tuple:  # a list of numbers: each entry read as a YAML number
+        value = read_vector(r, key, value, None)
     reason = spec.problem(value)
     if reason:
         r.error(reason, key)
