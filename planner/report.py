@@ -2,8 +2,9 @@
 
 The summary gives the duration, the objective, the worst usage of each limit per joint,
 the verification results and, for minimum-time plans, the TOPPRA baseline. The figure
-has one column per joint and rows for position, velocity, acceleration and effort, with
-the limits drawn as dashed lines. matplotlib is imported only inside
+has one column per joint and rows for position, velocity, acceleration and effort (and
+jerk, for plans under a jerk or effort-rate limit), with the limits drawn as dashed
+lines; the summary then adds a table of the jerk and effort-rate usage. matplotlib is imported only inside
 :func:`write_figure` (Agg canvas, no display needed).
 """
 
@@ -23,6 +24,7 @@ from planner.trajectory import LimitUsage
 
 ROWS = (("position", "q", "rad", "m"), ("velocity", "qd", "rad/s", "m/s"),
         ("acceleration", "qdd", "rad/s²", "m/s²"), ("effort", "tau", "N·m", "N"))
+JERK_ROW = ("jerk", "qddd", "rad/s³", "m/s³")
 
 
 def summary_text(result: PlanResult, usage: LimitUsage | None = None) -> str:
@@ -47,6 +49,9 @@ def summary_text(result: PlanResult, usage: LimitUsage | None = None) -> str:
     if usage is not None:
         lines.append("")
         lines.extend(usage_table(usage, p.robot.joint_names))
+    if result.trajectory is not None and p.limits.has_rates:
+        lines.append("")
+        lines.extend(rate_table(result))
     if result.verification:
         lines.append("")
         lines.append("verification:")
@@ -56,6 +61,34 @@ def summary_text(result: PlanResult, usage: LimitUsage | None = None) -> str:
         lines.append("notes:")
         lines.extend(f"  - {n}" for n in result.notes)
     return "\n".join(lines)
+
+
+def rate_table(result: PlanResult) -> list[str]:
+    """Rows of the jerk and effort-rate limits per joint, their peak on the check's grid
+    and its usage (a fraction of the limit; '-' where a joint has no limit)."""
+    from planner.check import check_trajectory
+
+    p, traj = result.problem, result.trajectory
+    check = check_trajectory(traj, p.limits, problem=p)
+    kinds = [k for k in ("jerk", "effort_rate") if getattr(p.limits, k) is not None]
+    header, align = ["joint"], "l"
+    for k in kinds:
+        header += [f"{k} limit", "usage"]
+        align += "rr"
+    rows = []
+    for j, name in enumerate(p.robot.joint_names):
+        row = [name]
+        for k in kinds:
+            bound = getattr(p.limits, k)[j]
+            finite = np.isfinite(bound)
+            row += [f"{bound:.4g}" if finite else "-",
+                    f"{check.per_item(k)[j]:.4f}" if finite else "-"]
+        rows.append(row)
+    units = "jerk [rad/s³ or m/s³]" + (", effort rate [N·m/s or N/s]"
+                                        if "effort_rate" in kinds else "")
+    return [f"jerk and effort-rate usage ({units}; fraction of the limit, "
+            f"{check.per_interval + 1} samples per interval):",
+            *("  " + line for line in format_table(header, rows, align))]
 
 
 def baseline_line(baseline: dict[str, Any]) -> str:
@@ -150,11 +183,16 @@ def write_figure(result: PlanResult, path: str | Path, *, per_interval: int = 10
     values = {"q": s.q, "qd": s.qd, "qdd": s.qdd, "tau": s.tau}
     bounds = {"position": (limits.lower, limits.upper), "velocity": limits.velocity,
               "acceleration": limits.acceleration, "effort": limits.effort}
+    rows = ROWS
+    if limits.has_rates:  # a jerk row, only for plans under a jerk or effort-rate limit
+        values["qddd"] = np.asarray(traj.qdd_poly.derivative()(s.t), float).reshape(s.q.shape)
+        bounds["jerk"] = limits.jerk if limits.jerk is not None else np.full(robot.n, np.inf)
+        rows = (*ROWS, JERK_ROW)
     n = robot.n
-    fig = Figure(figsize=(2.8 * n, 8.5), dpi=100)
+    fig = Figure(figsize=(2.8 * n, 8.5 * len(rows) / len(ROWS)), dpi=100)
     FigureCanvasAgg(fig)
-    axes = fig.subplots(len(ROWS), n, sharex=True, squeeze=False)
-    for r, (kind, key, unit_rev, unit_pri) in enumerate(ROWS):
+    axes = fig.subplots(len(rows), n, sharex=True, squeeze=False)
+    for r, (kind, key, unit_rev, unit_pri) in enumerate(rows):
         for j in range(n):
             ax = axes[r][j]
             ax.plot(s.t, values[key][:, j], color="C0", lw=1.4)
@@ -167,7 +205,7 @@ def write_figure(result: PlanResult, path: str | Path, *, per_interval: int = 10
             if r == 0:
                 ax.set_title(robot.joint_names[j])
             ax.set_ylabel(f"{kind} [{unit}]", fontsize=8)
-            if r == len(ROWS) - 1:
+            if r == len(rows) - 1:
                 ax.set_xlabel("t [s]")
             ax.tick_params(labelsize=7)
     fig.subplots_adjust(left=0.06, right=0.99, bottom=0.06, top=0.92, wspace=0.35, hspace=0.12)
@@ -249,5 +287,6 @@ def _bounds(bound: Any, j: int) -> tuple[float, float]:
     return -float(bound[j]), float(bound[j])
 
 
-__all__ = ["baseline_line", "display_width", "format_table", "summary_text", "usage_table",
+__all__ = ["baseline_line", "display_width", "format_table", "rate_table", "summary_text",
+           "usage_table",
            "write_figure"]

@@ -62,8 +62,15 @@ def write_outputs(result: PlanResult, out_dir: str | Path, *, animation: bool = 
         folder = stage.path
         write_csv(folder / "trajectory.csv", samples, names)
         meta = trajectory_meta(result, usage, stage.out_dir, rate)
-        write_json(folder / "trajectory.json", trajectory_document(samples, names, meta))
-        write_npz(folder / "trajectory.npz", samples, names, problem.limits, traj.node_times)
+        rates = {}
+        if problem.limits.has_rates:
+            from planner.jerk.usage import sample_rates
+
+            rates = sample_rates(traj, problem.limits, samples)
+        write_json(folder / "trajectory.json", trajectory_document(
+            samples, names, meta, {f"{k}s": v for k, v in rates.items()}))
+        write_npz(folder / "trajectory.npz", samples, names, problem.limits, traj.node_times,
+                  rates)
         from planner.report import summary_text, write_figure
 
         (folder / "report.txt").write_text(summary_text(result, usage) + "\n", encoding="utf-8")

@@ -10,6 +10,10 @@ Formats (``docs/output-formats.md`` describes every field):
 - ``trajectory.npz``: arrays ``t`` (N,), ``q``, ``qd``, ``qdd``, ``tau`` (N, n),
   ``joint_names`` (n,), ``node_times`` and the limits in force.
 
+With a jerk or effort-rate limit in force, every JSON point also has ``jerks`` (and
+``effort_rates`` when an effort-rate limit is in force) and the NPZ the arrays ``jerk``
+(and ``effort_rate``) (N, n) with ``jerk_limit`` (and ``effort_rate_limit``) (n,).
+
 Floats are written with the shortest text that reads back to the same double. At most
 :data:`MAX_ROWS` samples are written. :func:`read_trajectory_json` is the one reader of
 ``trajectory.json`` (the API's and ``planner view``'s).
@@ -63,8 +67,10 @@ def time_from_start(t: float) -> dict[str, int]:
 
 
 def trajectory_document(samples: Samples, joint_names: tuple[str, ...],
-                        meta: dict[str, Any]) -> dict[str, Any]:
-    """The JSON document: a ROS JointTrajectory shape plus ``meta``."""
+                        meta: dict[str, Any],
+                        extra: dict[str, np.ndarray] | None = None) -> dict[str, Any]:
+    """The JSON document: a ROS JointTrajectory shape plus ``meta``; ``extra`` adds
+    fields to every point ({'jerks': (N, n) array}, say)."""
     points = []
     for k in range(samples.t.shape[0]):
         points.append({
@@ -73,6 +79,7 @@ def trajectory_document(samples: Samples, joint_names: tuple[str, ...],
             "velocities": samples.qd[k].tolist(),
             "accelerations": samples.qdd[k].tolist(),
             "effort": samples.tau[k].tolist(),
+            **{name: values[k].tolist() for name, values in (extra or {}).items()},
         })
     return {"joint_names": list(joint_names), "points": points, "meta": plain(meta)}
 
@@ -84,13 +91,18 @@ def write_json(path: Path, document: dict[str, Any]) -> None:
 
 
 def write_npz(path: Path, samples: Samples, joint_names: tuple[str, ...], limits: Limits,
-              node_times: np.ndarray) -> None:
-    """Samples, joint names, node times [s] and the limits in force as numpy arrays."""
+              node_times: np.ndarray, extra: dict[str, np.ndarray] | None = None) -> None:
+    """Samples, joint names, node times [s] and the limits in force as numpy arrays;
+    ``extra``: further arrays by name (the jerk and effort rate of jerk-limited plans,
+    with their limits ``jerk_limit``, ``effort_rate_limit``)."""
+    rates = {f"{k}_limit": getattr(limits, k) for k in ("jerk", "effort_rate")
+             if getattr(limits, k, None) is not None}
     with open(path, "wb") as f:
         np.savez(f, t=samples.t, q=samples.q, qd=samples.qd, qdd=samples.qdd, tau=samples.tau,
                  joint_names=np.array(joint_names), node_times=np.asarray(node_times),
                  lower=limits.lower, upper=limits.upper, velocity=limits.velocity,
-                 acceleration=limits.acceleration, effort=limits.effort)
+                 acceleration=limits.acceleration, effort=limits.effort, **rates,
+                 **(extra or {}))
 
 
 def plain(value: Any) -> Any:

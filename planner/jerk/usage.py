@@ -156,5 +156,19 @@ def trajectory_jerk_usage(traj, jerk, effort_rate=None, per_interval: int = 20) 
     return jerk_usage(samples, traj.robot, jerk, effort_rate)
 
 
+def sample_rates(traj, limits, samples) -> dict[str, np.ndarray]:
+    """The jerk (exact derivative of the acceleration polynomials) and, when ``limits``
+    has an effort-rate limit, the effort rate at the times of ``samples`` (a
+    :class:`~planner.samples.Samples` of ``traj``): {'jerk': (N, n)[, 'effort_rate':
+    (N, n)]} [rad/s^3 or m/s^3, N m/s or N/s]."""
+    jerk = np.asarray(traj.qdd_poly.derivative()(samples.t), float).reshape(samples.q.shape)
+    out = {"jerk": jerk}
+    if getattr(limits, "effort_rate", None) is not None:
+        out["effort_rate"] = effort_rate_batch(traj.robot, samples.q, samples.qd, samples.qdd,
+                                               jerk)
+    return out
+
+
 __all__ = ["JerkSamples", "JerkUsage", "dense_jerk_samples", "effort_rate_batch",
-           "effort_rate_expr", "effort_rate_function", "jerk_usage", "trajectory_jerk_usage"]
+           "effort_rate_expr", "effort_rate_function", "jerk_usage", "sample_rates",
+           "trajectory_jerk_usage"]
