@@ -4,8 +4,8 @@ The summary gives the duration, the objective, the worst usage of each limit per
 the verification results and, for minimum-time plans, the TOPPRA baseline. The figure
 has one column per joint and rows for position, velocity, acceleration and effort (and
 jerk, for plans under a jerk or effort-rate limit), with the limits drawn as dashed
-lines; the summary then adds a table of the jerk and effort-rate usage. matplotlib is imported only inside
-:func:`write_figure` (Agg canvas, no display needed).
+lines; the summary then adds a table of the jerk and effort-rate usage. matplotlib is
+imported only inside :func:`write_figure` (Agg canvas, no display needed).
 """
 
 from __future__ import annotations

@@ -266,6 +266,26 @@ def test_scenario_plans_as_shipped(name, tmp_path):
 
 
 SCALES = ("velocity_scale", "acceleration_scale", "effort_scale")
+RATE_KEYS = ("jerk", "effort_rate")
+RATE_SCALES = ("jerk_scale", "effort_rate_scale")
+
+
+@pytest.mark.parametrize("name", [n for n in NAMES if "jerk" in n])
+def test_jerk_limits_hold_on_the_samples(planned, name):
+    """Forward differences of the exported accelerations (and of Pinocchio's rnea of the
+    samples) are means of the jerk (effort rate) over a step: within the limits."""
+    p = planned(name)
+    limits = p.spec["limits"]
+    dt = np.diff(p.t)[:, None]
+    jerk = np.array(limits["jerk"]) * _scale(p.spec, "jerk_scale")
+    assert np.all(np.abs(np.diff(p.qdd, axis=0)) / dt <= TOL * jerk)
+    if "effort_rate" in limits:
+        pin, pm, pd, _ = _pin(p.model)
+        tau = np.array([pin.rnea(pm, pd, q, qd, qdd)
+                        for q, qd, qdd in zip(p.q, p.qd, p.qdd, strict=True)])
+        rate = np.array(limits["effort_rate"]) * _scale(p.spec, "effort_rate_scale")
+        assert np.all(np.abs(np.diff(tau, axis=0)) / dt <= TOL * rate)
+    assert np.max(np.abs(np.array([pt["jerks"] for pt in p.doc["points"]])) / jerk) > 0.9
 
 
 def test_both_methods_are_planned_here():
@@ -282,8 +302,14 @@ def test_meta_says_what_the_plan_is_safe_for(planned, name):
     p = planned(name)
     meta = p.doc["meta"]
     model_spec = YAML(typ="safe").load((ROOT / "scenarios" / p.spec["robot"]).read_text())
-    assert meta["scales"] == {key: _scale(p.spec, key) for key in SCALES}
+    rates = RATE_SCALES if any(k in (p.spec.get("limits") or {}) for k in RATE_KEYS) else ()
+    assert meta["scales"] == {key: _scale(p.spec, key) for key in SCALES + rates}
     assert list(meta["limits"]) == [j["name"] for j in model_spec["joints"]]
+    for key, scale in zip(RATE_KEYS, rates, strict=False):
+        given = (p.spec.get("limits") or {}).get(key)
+        if given is not None:
+            assert [meta["limits"][name][key] for name in meta["limits"]] == pytest.approx(
+                [x * _scale(p.spec, scale) for x in given])
     for joint in model_spec["joints"]:
         given, written = joint["limits"], meta["limits"][joint["name"]]
         assert (written["lower"], written["upper"]) == pytest.approx(

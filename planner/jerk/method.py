@@ -156,13 +156,17 @@ class JerkSolve:
         scheme = "jerk_retime" if p.method == "retime" else "jerk_collocation"
         notes: list[str] = []
         if p.method == "retime":
-            from planner.retime.path import build_path
+            from planner.retime.path import build_path, position_range_failure
 
             waypoints = [np.ravel(np.asarray(w, float))
                          for w in (p.start.positions, *p.path, p.goal.positions)]
             self.path, notes = build_path(waypoints, self.limits, self.robot.joint_names)
+            self.failure = position_range_failure(self.path, self.limits,
+                                                  self.robot.joint_names)
         self.build_time = time.perf_counter() - self._started
-        refinement = check_and_resolve(self, MAX_RESOLVES) if self.attempt() else None
+        refinement = None
+        if not self.failure and self.attempt():
+            refinement = check_and_resolve(self, MAX_RESOLVES)
         solve_time = time.perf_counter() - self._started - self.build_time
         intervals = None if self.stats is None else self.stats.intervals
         common = dict(problem=p, method=p.method, iterations=self.iterations,
