@@ -34,10 +34,14 @@ class JointTarget:
         positions: joint positions [rad or m], shape (n,).
         velocities: joint velocities [rad/s or m/s], shape (n,), or None: zero (at rest)
             for a start or goal, free for a via point.
+        accelerations: joint accelerations [rad/s^2 or m/s^2], shape (n,), or None:
+            zero at a start or goal planned under jerk limits (the only plans that use
+            them), free otherwise.
     """
 
     positions: np.ndarray
     velocities: np.ndarray | None = None
+    accelerations: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)

@@ -118,11 +118,14 @@ def test_rescaled_problem_keeps_its_jerk_limits(tmp_path):
     assert slower.limits.velocity[0] == 0.5 * p.limits.velocity[0]
 
 
+RETIME = {"method": "retime", "collocation": None}
+
+
 @pytest.mark.parametrize("changes, key", [
-    ({"objective": "minimum_torque", "duration": 1.5}, "objective"),
+    ({"objective": {"time": 1, "torque": 1}, **RETIME}, "objective"),
     ({"goal": {"tool_position": [0.3, 0.2, 0.2]}}, "goal"),
     ({"via": [{"positions": [0.5, -0.5, -0.1, 0.5, 0.2]}]}, "via"),
-    ({"start": {"positions": [0, 0, 0, 0, 0], "velocities": [0.1, 0, 0, 0, 0]}},
+    ({"start": {"positions": [0, 0, 0, 0, 0], "velocities": [0.1, 0, 0, 0, 0]}, **RETIME},
      "start.velocities"),
     ({"limits": {"effort_rate": RATE}}, "limits.jerk"),  # collocation needs the jerk
 ])
@@ -134,6 +137,18 @@ def test_what_the_jerk_methods_cannot_plan_is_an_input_error(tmp_path, changes, 
     assert "jerk" in str(info.value)
     assert main(["plan", str(path), "--out", str(tmp_path / "out"), "--quiet",
                  "--no-animation"]) == 2
+
+
+def test_end_accelerations_need_jerk_limits(tmp_path):
+    path = scenario(tmp_path, start={"positions": [0, 0, 0, 0, 0],
+                                     "accelerations": [1, 0, 0, 0, 0]})
+    with pytest.raises(InputError) as info:
+        planner.load_scenario(path)
+    assert info.value.key == "start.accelerations" and "jerk" in str(info.value)
+    over = scenario(tmp_path, limits={"jerk": JERK}, start={
+        "positions": [0, 0, 0, 0, 0], "accelerations": [100, 0, 0, 0, 0]})
+    with pytest.raises(InputError, match="exceeds its limit"):
+        planner.load_scenario(over)
 
 
 # -- the check kinds -------------------------------------------------------------------
@@ -261,6 +276,66 @@ def test_minimum_time_rises_as_the_jerk_limit_falls(tmp_path):
     assert durations[0] < durations[1] < durations[2]
     free = planner.plan(base)
     assert free.success and free.duration < durations[0]
+
+
+def _samples(out: Path):
+    doc = json.loads((out / "trajectory.json").read_text())
+    pts = doc["points"]
+    t = np.array([p["time_from_start"]["sec"] + 1e-9 * p["time_from_start"]["nanosec"]
+                  for p in pts])
+    return doc, t, *(np.array([p[k] for p in pts]) for k in ("positions", "velocities",
+                                                            "accelerations", "effort"))
+
+
+def test_end_velocities_and_accelerations_are_met(tmp_path):
+    qd0, qdd0 = [0.5, 0, 0, 0, -0.2], [2.0, 0, 0, 0, 1.0]
+    qd1 = [0, 0.3, 0, 0, 0]
+    path = scenario(tmp_path, limits={"jerk": JERK}, output={"rate": 1000},
+                    start={"positions": [0, 0, 0, 0, 0], "velocities": qd0,
+                           "accelerations": qdd0},
+                    goal={"positions": [1.5, -1.0, -0.15, 1.0, 0.5], "velocities": qd1})
+    out = tmp_path / "out"
+    assert main(["plan", str(path), "--out", str(out), "--quiet", "--no-animation"]) == 0
+    doc, t, q, qd, qdd, _ = _samples(out)
+    np.testing.assert_allclose(qd[0], qd0, atol=1e-7)
+    np.testing.assert_allclose(qdd[0], qdd0, atol=1e-6)
+    np.testing.assert_allclose(qd[-1], qd1, atol=1e-7)
+    np.testing.assert_allclose(qdd[-1], 0.0, atol=1e-6)  # zero by default
+    _fd_checks(out, JERK)
+
+
+def _effort_integral(model, t, q, qd, qdd) -> float:
+    """Trapezoid rule of sum_i (tau_i / effort_i)^2 over the samples, the efforts by
+    Pinocchio."""
+    pm, _ = to_pinocchio(model)
+    pd = pm.createData()
+    tau = np.array([pin.rnea(pm, pd, a, b, c) for a, b, c in zip(q, qd, qdd, strict=True)])
+    load = np.sum((tau / model.effort_limits()) ** 2, axis=1)
+    return float(np.sum((load[1:] + load[:-1]) / 2 * np.diff(t)))
+
+
+@pytest.mark.parametrize("objective, duration", [("minimum_torque", 1.5),
+                                                 ({"time": 1, "torque": 1}, None)])
+def test_torque_objectives_with_jerk_limits(tmp_path, objective, duration):
+    """The objective reported is time_weight T + torque_weight E, E recomputed here from
+    the 1 kHz samples with Pinocchio; it is no better than the same objective without
+    jerk limits (a relaxation, up to the meshes' quadrature error)."""
+    changes = {"objective": objective, "output": {"rate": 1000}, **(
+        {"duration": duration} if duration else {})}
+    out = tmp_path / "out"
+    assert main(["plan", str(scenario(tmp_path, limits={"jerk": JERK}, **changes)), "--out",
+                 str(out), "--quiet", "--no-animation"]) == 0
+    doc, t, q, qd, qdd, _ = _samples(out)
+    meta = doc["meta"]
+    w_time, w_torque = meta["objective"]["time_weight"], meta["objective"]["torque_weight"]
+    model = load_model(ROOT / "models" / "chula2.yaml")
+    expected = w_time * t[-1] + w_torque * _effort_integral(model, t, q, qd, qdd)
+    assert meta["objective"]["value"] == pytest.approx(expected, rel=5e-3)
+    if duration:
+        assert t[-1] == pytest.approx(duration, rel=1e-9)
+    _fd_checks(out, JERK)
+    free = planner.plan(scenario(tmp_path, **changes))
+    assert free.success and free.objective < meta["objective"]["value"] * (1 + 5e-3)
 
 
 def test_a_duration_bound_below_the_jerk_limited_optimum_fails(tmp_path):

@@ -18,7 +18,7 @@ from planner.limits import Limits, position_violation, velocity_violation
 from planner.problem import JointTarget, Target, ToolTarget
 from planner.robot import Robot
 
-JOINT_KEYS = ("positions", "velocities")
+JOINT_KEYS = ("positions", "velocities", "accelerations")
 TOOL_KEYS = ("tool_position", "tool_axis")
 MAX_TOOL_DISTANCE = 1e3  # [m]: anything farther is a typo, not a target
 # retime waypoints: 2000 take about 17 s and 1.2 GB to retime on Chula 2
@@ -46,7 +46,8 @@ def read_target(r: Reader, robot: Robot, limits: Limits, *, joint_only: bool = F
     has_tool = any(r.has(k) for k in TOOL_KEYS)
     if has_joint and has_tool:
         key = next(k for k in TOOL_KEYS if r.has(k))
-        r.error("give either joint positions (positions, velocities) or a tool target "
+        r.error("give either joint positions (positions, velocities, accelerations) or a "
+                "tool target "
                 "(tool_position, tool_axis), not both", key)
     if has_tool:
         return _fitting(r, _read_tool(r), robot)
@@ -65,7 +66,19 @@ def read_target(r: Reader, robot: Robot, limits: Limits, *, joint_only: bool = F
         outward = leaves_range(q, qd, robot, limits, label)
         if outward:
             _raise_at(r, "velocities", r.data["velocities"], outward[0], outward[1])
-    return JointTarget(positions=q, velocities=qd)
+    qdd = None
+    if r.has("accelerations"):  # used by the jerk-limited methods only
+        if not limits.has_rates:
+            r.error("accelerations of a point are used only with jerk or effort-rate limits "
+                    "(limits.jerk, limits.effort_rate); without them they are free",
+                    "accelerations")
+        qdd = joint_vector(r, "accelerations", r.raw("accelerations"), robot)
+        over = np.flatnonzero(np.abs(qdd) > limits.acceleration * (1 + 1e-9))
+        if over.size:
+            j = int(over[0])
+            r.error(f"joint {robot.joint_names[j]} acceleration {qdd[j]:g} exceeds its limit "
+                    f"{limits.acceleration[j]:g}", "accelerations")
+    return JointTarget(positions=q, velocities=qd, accelerations=qdd)
 
 
 def _read_tool(r: Reader) -> ToolTarget:

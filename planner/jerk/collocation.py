@@ -74,6 +74,7 @@ class JerkPlanStats:
         times: node times [s], shape (N+1,); q, qd, qdd: states at the nodes, (N+1, n);
             u: jerk on each interval, (N, n).
         build_time, solve_time: wall times [s]; notes: what was done.
+        objective: the objective's value at the solution (T for minimum time).
     """
 
     duration: float
@@ -92,6 +93,7 @@ class JerkPlanStats:
     build_time: float
     solve_time: float
     notes: list[str] = field(default_factory=list)
+    objective: float | None = None
 
 
 def _positive(name: str, value, n: int) -> np.ndarray:
@@ -103,15 +105,18 @@ def _positive(name: str, value, n: int) -> np.ndarray:
 
 
 def seven_segment_guess(q_start: np.ndarray, q_goal: np.ndarray, velocity, acceleration,
-                        jerk, N: int):
-    """Every joint on one unit seven-segment shape, slowed to the slowest joint's limits:
-    (T, q, qd, qdd, u) on N equal intervals ((N+1, n) states, (N, n) jerks)."""
+                        jerk, N: int, duration: float | None = None):
+    """Every joint on one unit seven-segment shape, slowed to the slowest joint's limits
+    (or to ``duration`` [s] when that is longer): (T, q, qd, qdd, u) on N equal intervals
+    ((N+1, n) states, (N, n) jerks)."""
     D = q_goal - q_start
     unit = seven_segment(1.0, 1.0, 1.0, 1.0)
     with np.errstate(divide="ignore"):
         c = max(1e-6, float(np.max(np.concatenate([
             np.abs(D) / velocity, np.sqrt(np.abs(D) / acceleration),
             np.cbrt(np.abs(D) / jerk)]))))
+    if duration is not None:
+        c = max(c, duration / unit.duration)
     T = c * unit.duration
     t = np.linspace(0.0, T, N + 1)
     p, v, a, _ = unit.evaluate(t / c)
@@ -124,7 +129,9 @@ def seven_segment_guess(q_start: np.ndarray, q_goal: np.ndarray, velocity, accel
 class _Collocation:
     """The NLP for one robot, mesh and set of check points."""
 
-    def __init__(self, robot: Robot, N: int, checks: int, with_rate: bool) -> None:
+    def __init__(self, robot: Robot, N: int, checks: int, with_rate: bool,
+                 weights: tuple[float, float] = (1.0, 0.0),
+                 effort: np.ndarray | None = None) -> None:
         n = robot.n
         self.N, self.n = N, n
         q, qd, qdd, u = (ca.SX.sym(name, n) for name in ("q", "qd", "qdd", "u"))
@@ -165,6 +172,18 @@ class _Collocation:
                               Q[:, :-1] + 2 * QD[:, :-1] * h / 3 + QDD[:, :-1] * h**2 / 6)
         g = ca.vertcat(*(ca.vec(d) for d in dyn), ca.vec(vel_hull), ca.vec(pos_hull),
                        ca.vec(values))
+        time_weight, torque_weight = weights
+        f = time_weight * z[0]  # T / its scale
+        if torque_weight:
+            # integral of sum_i (tau_i / effort_i)^2 dt by the quadrature of the check
+            # points (Simpson's rule with one interior point, else the trapezoid rule)
+            quad = (np.array([1.0, 4.0, 1.0]) / 6 if checks == 1 else
+                    np.diff(theta, prepend=0.0) / 2 + np.diff(theta, append=1.0) / 2)
+            load = ca.sum1((values[:n, :] / ca.DM(effort)) ** 2)  # (1, points)
+            load = ca.reshape(load, N, len(theta))  # column m: check point m of every interval
+            self.energy = ca.Function("energy", [z, self.p], [h * ca.mtimes(ca.sum1(load),
+                                                                         ca.DM(quad))])
+            f = f + torque_weight * self.energy(z, self.p) / self.p[0]
         self.n_dyn = 3 * n * N
         opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
                 "ipopt.max_iter": 3000, "ipopt.tol": 1e-6, "ipopt.constr_viol_tol": 1e-9,
@@ -173,13 +192,15 @@ class _Collocation:
         if with_rate:  # exact second derivatives of d tau/dt cost more than they save
             opts["ipopt.hessian_approximation"] = "limited-memory"
         self.solver = ca.nlpsol("jerk_collocation", "ipopt",
-                                {"x": z, "p": self.p, "f": z[0], "g": g}, opts)
+                                {"x": z, "p": self.p, "f": f, "g": g}, opts)
 
     def solve(self, z0, scales, q_start, q_goal, box: dict[str, np.ndarray],
-              rows: dict[str, tuple[np.ndarray, np.ndarray]]):
+              rows: dict[str, tuple[np.ndarray, np.ndarray]], end_rates=None,
+              duration: tuple[float, float] = (1e-6, np.inf)):
         """Solve from ``z0``; ``box``: position (lower, upper), |qd|, |qdd|, |u| bounds,
         everywhere; ``rows``: (lo, hi) of each kind checked at the check points;
-        ``scales``: (1 + 4 n,)."""
+        ``scales``: (1 + 4 n,); ``end_rates``: ((qd, qdd) at the start, at the goal),
+        default zero; ``duration``: the range of T [s]."""
         n, N = self.n, self.N
         sc = [scales[1 + m * n:1 + (m + 1) * n] for m in range(4)]
         lo_x = np.zeros((3 * n, N + 1))
@@ -189,13 +210,17 @@ class _Collocation:
         hi_x[n:2 * n] = (box["velocity"] / sc[1])[:, None]
         lo_x[2 * n:], hi_x[2 * n:] = (-box["acceleration"] / sc[2])[:, None], (
             box["acceleration"] / sc[2])[:, None]
-        for col, qe in ((0, q_start), (N, q_goal)):
+        zero = (np.zeros(n), np.zeros(n))
+        for col, qe, (qd_e, qdd_e) in zip((0, N), (q_start, q_goal), end_rates or (zero, zero),
+                                          strict=True):
             lo_x[:n, col] = hi_x[:n, col] = qe / sc[0]
-            lo_x[n:, col] = hi_x[n:, col] = 0.0
+            lo_x[n:2 * n, col] = hi_x[n:2 * n, col] = qd_e / sc[1]
+            lo_x[2 * n:, col] = hi_x[2 * n:, col] = qdd_e / sc[2]
         lo_u = np.repeat((-box["jerk"] / sc[3])[:, None], N, axis=1)
-        lbx = np.concatenate([[1e-6 / scales[0]], lo_x.ravel(order="F"),
+        lbx = np.concatenate([[duration[0] / scales[0]], lo_x.ravel(order="F"),
                               lo_u.ravel(order="F")])
-        ubx = np.concatenate([[np.inf], hi_x.ravel(order="F"), (-lo_u).ravel(order="F")])
+        ubx = np.concatenate([[duration[1] / scales[0]], hi_x.ravel(order="F"),
+                              (-lo_u).ravel(order="F")])
         lo_p = np.concatenate([rows[k][0] for k in self.kinds])
         hi_p = np.concatenate([rows[k][1] for k in self.kinds])
         v = np.tile(box["velocity"] / sc[1], N)
@@ -204,6 +229,7 @@ class _Collocation:
         lbg = np.concatenate([np.zeros(self.n_dyn), -v, lo_q, np.tile(lo_p, self.points)])
         ubg = np.concatenate([np.zeros(self.n_dyn), v, hi_q, np.tile(hi_p, self.points)])
         sol = self.solver(x0=z0, p=scales, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        self.value = float(sol["f"])
         return np.asarray(sol["x"]).ravel(), self.solver.stats()
 
 
@@ -247,11 +273,14 @@ def cubic_trajectory(t, q, qd, qdd, u) -> PPoly:
 
 def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleration, effort,
               jerk, effort_rate=None, *, intervals: int = 50, checks: int = 1,
-              guess: str = "seven_segment",
-              max_rounds: int = MAX_ROUNDS) -> tuple[Trajectory, JerkPlanStats]:
-    """Minimum-time rest-to-rest motion (zero acceleration at both ends) from
-    ``q_start`` to ``q_goal`` under jerk and, optionally, effort-rate limits (see the
-    module docstring).
+              guess: str = "seven_segment", max_rounds: int = MAX_ROUNDS,
+              qd_start=None, qd_goal=None, qdd_start=None, qdd_goal=None,
+              duration: float | None = None, fixed_duration: bool = False,
+              time_weight: float = 1.0,
+              torque_weight: float = 0.0) -> tuple[Trajectory, JerkPlanStats]:
+    """Minimum-time motion from ``q_start`` to ``q_goal`` under jerk and, optionally,
+    effort-rate limits (see the module docstring); by default from rest to rest with zero
+    acceleration at both ends, and the objective ``T``.
 
     Args:
         robot: the arm.
@@ -263,6 +292,12 @@ def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleratio
         intervals: N; checks: interior check points per interval.
         guess: 'seven_segment' or 'retime' (see the module docstring).
         max_rounds: solves with tightened limits before giving up.
+        qd_start, qd_goal, qdd_start, qdd_goal: velocities and accelerations at the ends,
+            shape (n,) each (None: zero).
+        duration: an upper bound of T [s], or the fixed T with ``fixed_duration``.
+        time_weight, torque_weight: the objective ``time_weight T + torque_weight
+            integral sum_i (tau_i / effort_i)^2 dt`` (the integral by Simpson's rule on
+            the check points); minimum torque is (0, 1) with a fixed duration.
 
     Returns:
         (trajectory, stats): the exact piecewise cubic (scheme 'jerk_collocation', node
@@ -298,19 +333,41 @@ def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleratio
 
     if guess not in ("retime", "seven_segment"):
         raise InputError(f"must be 'retime' or 'seven_segment', got {guess!r}", key="guess")
+    end_rates = []
+    for name, qd_e, qdd_e in (("start", qd_start, qdd_start), ("goal", qd_goal, qdd_goal)):
+        pair = []
+        for what, value in (("velocities", qd_e), ("accelerations", qdd_e)):
+            arr = np.zeros(n) if value is None else np.asarray(value, float).reshape(-1)
+            if arr.shape != (n,) or not np.all(np.isfinite(arr)):
+                raise InputError(f"must be {n} finite numbers", key=f"{name}.{what}")
+            pair.append(arr)
+        end_rates.append(tuple(pair))
+    if fixed_duration and duration is None:
+        raise InputError("a fixed duration needs a value [s]", key="duration")
+    if duration is not None and not duration > 0:
+        raise InputError(f"must be greater than zero, got {duration}", key="duration")
+    if not (time_weight >= 0 and torque_weight >= 0 and time_weight + torque_weight > 0):
+        raise InputError("the weights must not be negative, and one must be positive",
+                         key="objective")
+    if time_weight == 0 and not fixed_duration:
+        raise InputError("without a time weight the duration must be fixed", key="duration")
+    t_range = ((duration, duration) if fixed_duration else
+               (1e-6, np.inf if duration is None else duration))
     started = time.perf_counter()
     if guess == "retime":
         initial = retime_guess(robot, ends[0], ends[1], limits, J, rate, N)
     else:
         initial = seven_segment_guess(ends[0], ends[1], limits.velocity,
-                                      limits.acceleration, J, N)
+                                      limits.acceleration, J, N,
+                                      duration if fixed_duration else None)
     finite = np.isfinite
     acc_scale = np.where(finite(limits.acceleration), limits.acceleration,
                          np.maximum(np.max(np.abs(initial[3]), axis=0), 1.0))
     vel_scale = np.where(finite(limits.velocity), limits.velocity, 1.0)
     scales = np.concatenate([[initial[0]], np.ones(n), vel_scale, acc_scale, J])
     z = _pack(*initial, scales, n)
-    problem = _Collocation(robot, N, int(checks), rate is not None)
+    problem = _Collocation(robot, N, int(checks), rate is not None,
+                           (float(time_weight), float(torque_weight)), limits.effort)
     build_time = time.perf_counter() - started
 
     true = {"velocity": limits.velocity, "effort": limits.effort, "acceleration":
@@ -325,7 +382,7 @@ def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleratio
         b = {k: true[k] * factors[k] for k in true}
         b["lower"], b["upper"] = limits.lower, limits.upper
         rows = {k: (-b[k], b[k]) for k in CHECKED if k in b}
-        z, st = problem.solve(z, scales, ends[0], ends[1], b, rows)
+        z, st = problem.solve(z, scales, ends[0], ends[1], b, rows, end_rates, t_range)
         iterations += int(st.get("iter_count", 0))
         status = str(st.get("return_status"))
         if not st.get("success", False):
@@ -352,7 +409,8 @@ def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleratio
         duration=float(T), guess_duration=float(initial[0]), status=status,
         iterations=iterations, solves=solves, intervals=N, usage=usage, jerk_usage=jusage,
         times=t, q=q, qd=qd, qdd=qdd, u=u, build_time=build_time,
-        solve_time=time.perf_counter() - solve_started, notes=notes)
+        solve_time=time.perf_counter() - solve_started, notes=notes,
+        objective=problem.value * float(scales[0]))
     return traj, stats
 
 

@@ -29,27 +29,28 @@ MAX_RESOLVES = 2  # the library functions check their own dense grid first
 
 
 def _at_rest(target) -> bool:
-    return target.velocities is None or not np.any(target.velocities)
+    return all(v is None or not np.any(v) for v in (target.velocities,
+                                                     getattr(target, "accelerations", None)))
 
 
 def unsupported(problem: Problem) -> tuple[str, str] | None:
     """(key, sentence) of the first part of ``problem`` the jerk-limited methods cannot
     plan, or None."""
     why = "with a jerk or effort-rate limit"
-    if problem.objective.kind != "minimum_time":
-        return "objective", (f"{why}, only the objective minimum_time is supported, not "
-                             f"{problem.objective.kind}")
+    if problem.method == "retime" and problem.objective.kind != "minimum_time":
+        return "objective", (f"{why}, method retime computes the minimum-time timing; the "
+                             f"objective must be minimum_time, not {problem.objective.kind}")
     if isinstance(problem.goal, ToolTarget):
         return "goal", (f"{why}, the goal must be joint positions; tool targets are not "
                         "supported")
     if problem.via:
         return "via", (f"{why}, via points are not supported (plan a retime path through "
                        "them: method: retime with 'path')")
-    for name, target in (("start", problem.start), ("goal", problem.goal)):
-        if not _at_rest(target):
-            return f"{name}.velocities", (f"{why}, the motion starts and ends at rest with "
-                                          "zero acceleration; velocities are not supported")
     if problem.method == "retime":
+        for name, target in (("start", problem.start), ("goal", problem.goal)):
+            if not _at_rest(target):
+                return f"{name}.velocities", (f"{why}, a retimed path starts and ends at rest "
+                                              "with zero acceleration")
         if problem.retime.start_speed or problem.retime.end_speed:
             return "retime.start_speed", f"{why}, the retimed path starts and ends at rest"
     elif problem.limits.jerk is None or not np.all(np.isfinite(problem.limits.jerk)):
@@ -109,10 +110,16 @@ class JerkSolve:
                                           b["jerk"], b["effort_rate"],
                                           gridpoints=p.retime.gridpoints)
             else:
-                traj, stats = plan_jerk(self.robot, p.start.positions, p.goal.positions,
-                                        lim.lower, lim.upper, b["velocity"],
-                                        b["acceleration"], b["effort"], b["jerk"],
-                                        b["effort_rate"], intervals=p.collocation.intervals)
+                fixed = p.objective.kind == "minimum_torque"
+                traj, stats = plan_jerk(
+                    self.robot, p.start.positions, p.goal.positions, lim.lower, lim.upper,
+                    b["velocity"], b["acceleration"], b["effort"], b["jerk"],
+                    b["effort_rate"], intervals=p.collocation.intervals,
+                    qd_start=p.start.velocities, qd_goal=p.goal.velocities,
+                    qdd_start=p.start.accelerations, qdd_goal=p.goal.accelerations,
+                    duration=p.duration, fixed_duration=fixed,
+                    time_weight=p.objective.time_weight,
+                    torque_weight=p.objective.torque_weight)
         except NoSolutionError as exc:
             self.failure = str(exc)
             self._trajectory = None
@@ -178,7 +185,9 @@ class JerkSolve:
                               message=self.failure, notes=notes, **common)
         check, traj = refinement.check, self.trajectory
         notes += list(self.stats.notes) + refinement.notes
-        common.update(trajectory=traj, objective=traj.duration,
+        objective = getattr(self.stats, "objective", None)
+        common.update(trajectory=traj, objective=traj.duration if objective is None
+                      else objective,
                       limit_usage=check.limit_usage(),
                       verification=verification_record(check, refinement.resolves),
                       notes=notes,
@@ -193,7 +202,8 @@ class JerkSolve:
                               message=(f"the fastest jerk-limited motion takes "
                                        f"{traj.duration:.6g} s, more than the duration bound "
                                        f"{p.duration:.6g} s"), **common)
-        what = ("timing of the path" if p.method == "retime" else "minimum-time motion")
+        what = ("timing of the path" if p.method == "retime" else
+                f"{p.objective.kind.replace('_', '-')} motion")
         return PlanResult(success=True, status=Status.SOLVED,
                           message=(f"jerk-limited {what}: {traj.duration:.6g} s "
                                    f"({intervals} intervals)"), **common)
