@@ -22,7 +22,7 @@ from planner.errors import InputError
 from planner.io.model_file import load_model
 from planner.limits import Limits, RateLimits
 from planner.pinocchio_model import to_pinocchio
-from planner.problem import JointTarget, Objective, ToolTarget
+from planner.problem import JointTarget, Objective
 from planner.trajectory import Trajectory
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -123,7 +123,6 @@ RETIME = {"method": "retime", "collocation": None}
 
 @pytest.mark.parametrize("changes, key", [
     ({"objective": {"time": 1, "torque": 1}, **RETIME}, "objective"),
-    ({"goal": {"tool_position": [0.3, 0.2, 0.2]}}, "goal"),
     ({"via": [{"positions": [0.5, -0.5, -0.1, 0.5, 0.2]}]}, "via"),
     ({"start": {"positions": [0, 0, 0, 0, 0], "velocities": [0.1, 0, 0, 0, 0]}, **RETIME},
      "start.velocities"),
@@ -338,6 +337,27 @@ def test_torque_objectives_with_jerk_limits(tmp_path, objective, duration):
     assert free.success and free.objective < meta["objective"]["value"] * (1 + 5e-3)
 
 
+def test_tool_goal_is_reached(tmp_path):
+    """A tool target as the goal: Pinocchio's forward kinematics of the last exported
+    sample puts the tool there, pointing down."""
+    path = scenario(tmp_path, start={"positions": [0, 0, 0, 0, "pi/2"]},
+                    goal={"tool_position": [0.40, -0.25, 0.12], "tool_axis": [0, 0, -1]},
+                    limits={"jerk": JERK, "velocity_scale": 0.8})
+    out = tmp_path / "out"
+    assert main(["plan", str(path), "--out", str(out), "--quiet", "--no-animation"]) == 0
+    doc, t, q, qd, qdd, _ = _samples(out)
+    model = load_model(ROOT / "models" / "chula2.yaml")
+    pm, frame = to_pinocchio(model)
+    pd = pm.createData()
+    pin.framesForwardKinematics(pm, pd, q[-1])
+    pose = pd.oMf[frame]
+    np.testing.assert_allclose(pose.translation, [0.40, -0.25, 0.12], atol=1e-6)
+    assert pose.rotation @ model.tool_axis_vector @ [0, 0, -1] > 1 - 1e-6
+    np.testing.assert_allclose(qd[-1], 0.0, atol=1e-7)
+    np.testing.assert_allclose(qdd[-1], 0.0, atol=1e-6)
+    _fd_checks(out, JERK)
+
+
 def test_a_duration_bound_below_the_jerk_limited_optimum_fails(tmp_path):
     result = planner.plan(scenario(tmp_path, limits={"jerk": JERK}, duration=0.5))
     assert not result.success and result.status == "infeasible"
@@ -352,5 +372,6 @@ def test_problem_built_in_code(chula2):
     result = planner.plan(problem)
     assert result.success and result.verification["passed"]
     assert result.duration == pytest.approx(result.trajectory.duration)
-    with pytest.raises(InputError):
-        planner.plan(dataclasses.replace(problem, goal=ToolTarget(np.array([0.3, 0.2, 0.2]))))
+    via = (JointTarget(np.array([0.2, -0.1, -0.02, 0.1, 0.05])),)
+    with pytest.raises(InputError, match="via points are not supported"):
+        planner.plan(dataclasses.replace(problem, via=via))

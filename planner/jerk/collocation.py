@@ -48,6 +48,7 @@ import casadi as ca
 import numpy as np
 from scipy.interpolate import PPoly
 
+from planner.dynamics import tool_transform_expr
 from planner.errors import InputError, NoSolutionError
 from planner.jerk.margins import initial_factors, tighten
 from planner.jerk.usage import JerkUsage, dense_jerk_samples, effort_rate_expr, jerk_usage
@@ -131,7 +132,7 @@ class _Collocation:
 
     def __init__(self, robot: Robot, N: int, checks: int, with_rate: bool,
                  weights: tuple[float, float] = (1.0, 0.0),
-                 effort: np.ndarray | None = None) -> None:
+                 effort: np.ndarray | None = None, tool=None) -> None:
         n = robot.n
         self.N, self.n = N, n
         q, qd, qdd, u = (ca.SX.sym(name, n) for name in ("q", "qd", "qdd", "u"))
@@ -172,6 +173,18 @@ class _Collocation:
                               Q[:, :-1] + 2 * QD[:, :-1] * h / 3 + QDD[:, :-1] * h**2 / 6)
         g = ca.vertcat(*(ca.vec(d) for d in dyn), ca.vec(vel_hull), ca.vec(pos_hull),
                        ca.vec(values))
+        self.n_tool = 0
+        if tool is not None:  # the goal is a tool target: (position (3,), frame (9,) or None)
+            position, frame = tool
+            q_sym = ca.SX.sym("q", n)
+            world_T_tool = ca.Function("tool", [q_sym], [tool_transform_expr(robot.model,
+                                                                               q_sym)])(Q[:, N])
+            rows_tool = [world_T_tool[:3, 3] - ca.DM(position)]
+            if frame is not None:  # the approach axis along b: normal parts 0, along b > 0
+                a = world_T_tool[:3, :3] @ ca.DM(robot.model.tool_axis_vector)
+                rows_tool += [ca.dot(ca.DM(frame[i:i + 3]), a) for i in (0, 3, 6)]
+            g = ca.vertcat(g, *rows_tool)
+            self.n_tool = 3 + (3 if frame is not None else 0)
         time_weight, torque_weight = weights
         f = time_weight * z[0]  # T / its scale
         if torque_weight:
@@ -216,6 +229,8 @@ class _Collocation:
             lo_x[:n, col] = hi_x[:n, col] = qe / sc[0]
             lo_x[n:2 * n, col] = hi_x[n:2 * n, col] = qd_e / sc[1]
             lo_x[2 * n:, col] = hi_x[2 * n:, col] = qdd_e / sc[2]
+        if self.n_tool:  # the goal's positions are free within the range
+            lo_x[:n, N], hi_x[:n, N] = box["lower"] / sc[0], box["upper"] / sc[0]
         lo_u = np.repeat((-box["jerk"] / sc[3])[:, None], N, axis=1)
         lbx = np.concatenate([[duration[0] / scales[0]], lo_x.ravel(order="F"),
                               lo_u.ravel(order="F")])
@@ -226,8 +241,13 @@ class _Collocation:
         v = np.tile(box["velocity"] / sc[1], N)
         lo_q = np.tile(np.concatenate([box["lower"], box["lower"]]), N)
         hi_q = np.tile(np.concatenate([box["upper"], box["upper"]]), N)
-        lbg = np.concatenate([np.zeros(self.n_dyn), -v, lo_q, np.tile(lo_p, self.points)])
-        ubg = np.concatenate([np.zeros(self.n_dyn), v, hi_q, np.tile(hi_p, self.points)])
+        lo_tool, hi_tool = np.zeros(self.n_tool), np.zeros(self.n_tool)
+        if self.n_tool == 6:
+            hi_tool[-1] = np.inf
+        lbg = np.concatenate([np.zeros(self.n_dyn), -v, lo_q, np.tile(lo_p, self.points),
+                              lo_tool])
+        ubg = np.concatenate([np.zeros(self.n_dyn), v, hi_q, np.tile(hi_p, self.points),
+                              hi_tool])
         sol = self.solver(x0=z0, p=scales, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
         self.value = float(sol["f"])
         return np.asarray(sol["x"]).ravel(), self.solver.stats()
@@ -276,8 +296,8 @@ def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleratio
               guess: str = "seven_segment", max_rounds: int = MAX_ROUNDS,
               qd_start=None, qd_goal=None, qdd_start=None, qdd_goal=None,
               duration: float | None = None, fixed_duration: bool = False,
-              time_weight: float = 1.0,
-              torque_weight: float = 0.0) -> tuple[Trajectory, JerkPlanStats]:
+              time_weight: float = 1.0, torque_weight: float = 0.0,
+              goal_tool=None) -> tuple[Trajectory, JerkPlanStats]:
     """Minimum-time motion from ``q_start`` to ``q_goal`` under jerk and, optionally,
     effort-rate limits (see the module docstring); by default from rest to rest with zero
     acceleration at both ends, and the objective ``T``.
@@ -298,6 +318,9 @@ def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleratio
         time_weight, torque_weight: the objective ``time_weight T + torque_weight
             integral sum_i (tau_i / effort_i)^2 dt`` (the integral by Simpson's rule on
             the check points); minimum torque is (0, 1) with a fixed duration.
+        goal_tool: a tool target for the goal, (position (3,) [m], unit axis (3,) or
+            None), or None; ``q_goal`` is then the initial guess of the goal's joint
+            positions (an inverse kinematics solution) and the final positions are free.
 
     Returns:
         (trajectory, stats): the exact piecewise cubic (scheme 'jerk_collocation', node
@@ -366,8 +389,14 @@ def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleratio
     vel_scale = np.where(finite(limits.velocity), limits.velocity, 1.0)
     scales = np.concatenate([[initial[0]], np.ones(n), vel_scale, acc_scale, J])
     z = _pack(*initial, scales, n)
+    tool = None
+    if goal_tool is not None:
+        from planner.collocation.bounds import axis_frame
+
+        position, axis = goal_tool
+        tool = (np.asarray(position, float), None if axis is None else axis_frame(axis))
     problem = _Collocation(robot, N, int(checks), rate is not None,
-                           (float(time_weight), float(torque_weight)), limits.effort)
+                           (float(time_weight), float(torque_weight)), limits.effort, tool)
     build_time = time.perf_counter() - started
 
     true = {"velocity": limits.velocity, "effort": limits.effort, "acceleration":

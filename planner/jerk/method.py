@@ -40,9 +40,8 @@ def unsupported(problem: Problem) -> tuple[str, str] | None:
     if problem.method == "retime" and problem.objective.kind != "minimum_time":
         return "objective", (f"{why}, method retime computes the minimum-time timing; the "
                              f"objective must be minimum_time, not {problem.objective.kind}")
-    if isinstance(problem.goal, ToolTarget):
-        return "goal", (f"{why}, the goal must be joint positions; tool targets are not "
-                        "supported")
+    if isinstance(problem.goal, ToolTarget) and problem.method == "retime":
+        return "goal", f"{why}, a retimed path needs a joint-space goal (positions)"
     if problem.via:
         return "via", (f"{why}, via points are not supported (plan a retime path through "
                        "them: method: retime with 'path')")
@@ -85,6 +84,7 @@ class JerkSolve:
         self._trajectory: Trajectory | None = None
         self._started = time.perf_counter()
         self.path = None
+        self._ik: np.ndarray | None = None
 
     def _bounds(self) -> dict[str, np.ndarray | None]:
         lim, f = self.limits, self.factors
@@ -111,12 +111,14 @@ class JerkSolve:
                                           gridpoints=p.retime.gridpoints)
             else:
                 fixed = p.objective.kind == "minimum_torque"
+                goal, tool = self._goal()
                 traj, stats = plan_jerk(
-                    self.robot, p.start.positions, p.goal.positions, lim.lower, lim.upper,
+                    self.robot, p.start.positions, goal, lim.lower, lim.upper,
                     b["velocity"], b["acceleration"], b["effort"], b["jerk"],
                     b["effort_rate"], intervals=p.collocation.intervals,
-                    qd_start=p.start.velocities, qd_goal=p.goal.velocities,
-                    qdd_start=p.start.accelerations, qdd_goal=p.goal.accelerations,
+                    qd_start=p.start.velocities, qd_goal=getattr(p.goal, "velocities", None),
+                    qdd_start=p.start.accelerations,
+                    qdd_goal=getattr(p.goal, "accelerations", None), goal_tool=tool,
                     duration=p.duration, fixed_duration=fixed,
                     time_weight=p.objective.time_weight,
                     torque_weight=p.objective.torque_weight)
@@ -132,6 +134,24 @@ class JerkSolve:
             self.progress({"iteration": self.iterations, "objective": traj.duration,
                            "elapsed": time.perf_counter() - self._started})
         return True
+
+    def _goal(self):
+        """(joint positions of the goal or their guess, the tool target or None): a tool
+        goal's guess is the inverse kinematics nearest the start, solved once."""
+        goal = self.problem.goal
+        if not isinstance(goal, ToolTarget):
+            return goal.positions, None
+        if self._ik is None:
+            from planner.collocation.ik import solve_ik
+
+            q, err = solve_ik(self.robot, goal, np.asarray(self.problem.start.positions, float),
+                              self.limits.lower, self.limits.upper)
+            if err > 1e-6:
+                raise NoSolutionError(f"the goal's tool target is out of reach within the "
+                                      f"joint ranges (inverse kinematics misses it by "
+                                      f"{err:.3g})")
+            self._ik = q
+        return self._ik, (goal.position, goal.axis)
 
     # -- what the check between points calls ----------------------------------------
     @property
