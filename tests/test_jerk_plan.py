@@ -123,7 +123,8 @@ RETIME = {"method": "retime", "collocation": None}
 
 @pytest.mark.parametrize("changes, key", [
     ({"objective": {"time": 1, "torque": 1}, **RETIME}, "objective"),
-    ({"via": [{"positions": [0.5, -0.5, -0.1, 0.5, 0.2]}]}, "via"),
+    ({"via": [{"positions": [0.5, -0.5, -0.1, 0.5, 0.2], "velocities": [0, 0, 0, 0, 0]}]},
+     "via[0].velocities"),
     ({"start": {"positions": [0, 0, 0, 0, 0], "velocities": [0.1, 0, 0, 0, 0]}, **RETIME},
      "start.velocities"),
     ({"limits": {"effort_rate": RATE}}, "limits.jerk"),  # collocation needs the jerk
@@ -372,6 +373,13 @@ def test_problem_built_in_code(chula2):
     result = planner.plan(problem)
     assert result.success and result.verification["passed"]
     assert result.duration == pytest.approx(result.trajectory.duration)
-    via = (JointTarget(np.array([0.2, -0.1, -0.02, 0.1, 0.05])),)
-    with pytest.raises(InputError, match="via points are not supported"):
-        planner.plan(dataclasses.replace(problem, via=via))
+    # a joint-space via point: passed, at the time the result says, while moving
+    via_q = np.array([0.2, -0.3, -0.02, 0.1, 0.05])
+    with_via = planner.plan(dataclasses.replace(problem, via=(JointTarget(via_q),)))
+    assert with_via.success and len(with_via.target_times) == 2
+    at = with_via.trajectory.evaluate(np.array([with_via.target_times[0]]))
+    np.testing.assert_allclose(at.q[0], via_q, atol=1e-9)
+    assert np.linalg.norm(at.qd[0]) > 0.1  # not stopped there
+    assert with_via.target_times[1] == pytest.approx(with_via.duration)
+    assert with_via.duration > result.duration  # a detour costs time
+    assert with_via.verification["worst_usage"]["jerk"] <= 1.001

@@ -76,6 +76,7 @@ class JerkPlanStats:
             u: jerk on each interval, (N, n).
         build_time, solve_time: wall times [s]; notes: what was done.
         objective: the objective's value at the solution (T for minimum time).
+        target_times: when each via point, then the goal, is reached [s].
     """
 
     duration: float
@@ -95,6 +96,7 @@ class JerkPlanStats:
     solve_time: float
     notes: list[str] = field(default_factory=list)
     objective: float | None = None
+    target_times: tuple[float, ...] = ()
 
 
 def _positive(name: str, value, n: int) -> np.ndarray:
@@ -132,9 +134,13 @@ class _Collocation:
 
     def __init__(self, robot: Robot, N: int, checks: int, with_rate: bool,
                  weights: tuple[float, float] = (1.0, 0.0),
-                 effort: np.ndarray | None = None, tool=None) -> None:
+                 effort: np.ndarray | None = None, tools=(),
+                 phases: tuple[int, ...] | None = None) -> None:
         n = robot.n
         self.N, self.n = N, n
+        phases = (N,) if phases is None else tuple(phases)
+        P = self.P = len(phases)
+        self.phases = phases
         q, qd, qdd, u = (ca.SX.sym(name, n) for name in ("q", "qd", "qdd", "u"))
         rows = [robot.functions.rnea(q, qd, qdd)]
         self.kinds = ["effort"]
@@ -146,14 +152,15 @@ class _Collocation:
         self.points = N * len(theta)
 
         self.p = ca.MX.sym("p", 1 + 4 * n)  # scales of T, q, qd, qdd, u
-        self.nz = 1 + 3 * n * (N + 1) + n * N
+        self.nz = P + 3 * n * (N + 1) + n * N
         z = self.z = ca.MX.sym("z", self.nz)
         sc = [self.p[1 + m * n:1 + (m + 1) * n] for m in range(4)]
-        T = z[0] * self.p[0]
-        X = ca.reshape(z[1:1 + 3 * n * (N + 1)], 3 * n, N + 1)
+        X = ca.reshape(z[P:P + 3 * n * (N + 1)], 3 * n, N + 1)
         Q, QD, QDD = (X[m * n:(m + 1) * n, :] * ca.repmat(sc[m], 1, N + 1) for m in range(3))
-        U = ca.reshape(z[1 + 3 * n * (N + 1):], n, N) * ca.repmat(sc[3], 1, N)
-        h = T / N
+        U = ca.reshape(z[P + 3 * n * (N + 1):], n, N) * ca.repmat(sc[3], 1, N)
+        # interval lengths: phase p (a duration T_p of its own) has phases[p] equal intervals
+        H = ca.horzcat(*(ca.repmat(z[k] * self.p[0] / m, 1, m) for k, m in enumerate(phases)))
+        h = ca.repmat(H, n, 1)  # (n, N)
         dyn = [Q[:, 1:] - (Q[:, :-1] + QD[:, :-1] * h + QDD[:, :-1] * h**2 / 2
                            + U * h**3 / 6),
                QD[:, 1:] - (QD[:, :-1] + QDD[:, :-1] * h + U * h**2 / 2),
@@ -173,20 +180,27 @@ class _Collocation:
                               Q[:, :-1] + 2 * QD[:, :-1] * h / 3 + QDD[:, :-1] * h**2 / 6)
         g = ca.vertcat(*(ca.vec(d) for d in dyn), ca.vec(vel_hull), ca.vec(pos_hull),
                        ca.vec(values))
-        self.n_tool = 0
-        if tool is not None:  # the goal is a tool target: (position (3,), frame (9,) or None)
-            position, frame = tool
+        # tool targets: (node, position (3,), frame (9,) or None) each
+        self.tools = tuple(tools)
+        self.tool_rows: list[bool] = []  # per row: an inequality (along the axis, >= 0)
+        if self.tools:
             q_sym = ca.SX.sym("q", n)
-            world_T_tool = ca.Function("tool", [q_sym], [tool_transform_expr(robot.model,
-                                                                               q_sym)])(Q[:, N])
-            rows_tool = [world_T_tool[:3, 3] - ca.DM(position)]
+            fk = ca.Function("tool", [q_sym], [tool_transform_expr(robot.model, q_sym)])
+        rows_tool = []
+        for node, position, frame in self.tools:
+            world_T_tool = fk(Q[:, node])
+            rows_tool.append(world_T_tool[:3, 3] - ca.DM(position))
+            self.tool_rows += [False] * 3
             if frame is not None:  # the approach axis along b: normal parts 0, along b > 0
                 a = world_T_tool[:3, :3] @ ca.DM(robot.model.tool_axis_vector)
                 rows_tool += [ca.dot(ca.DM(frame[i:i + 3]), a) for i in (0, 3, 6)]
-            g = ca.vertcat(g, *rows_tool)
-            self.n_tool = 3 + (3 if frame is not None else 0)
+                self.tool_rows += [False, False, True]
+        if P > 1:
+            rows_tool.append(ca.sum1(z[:P]))  # the whole duration / its scale
+        g = ca.vertcat(g, *rows_tool)
+        self.n_tool = len(self.tool_rows)
         time_weight, torque_weight = weights
-        f = time_weight * z[0]  # T / its scale
+        f = time_weight * ca.sum1(z[:P])  # T / its scale
         if torque_weight:
             # integral of sum_i (tau_i / effort_i)^2 dt by the quadrature of the check
             # points (Simpson's rule with one interior point, else the trapezoid rule)
@@ -194,8 +208,8 @@ class _Collocation:
                     np.diff(theta, prepend=0.0) / 2 + np.diff(theta, append=1.0) / 2)
             load = ca.sum1((values[:n, :] / ca.DM(effort)) ** 2)  # (1, points)
             load = ca.reshape(load, N, len(theta))  # column m: check point m of every interval
-            self.energy = ca.Function("energy", [z, self.p], [h * ca.mtimes(ca.sum1(load),
-                                                                         ca.DM(quad))])
+            self.energy = ca.Function("energy", [z, self.p], [ca.mtimes(
+                H, ca.mtimes(load, ca.DM(quad)))])
             f = f + torque_weight * self.energy(z, self.p) / self.p[0]
         self.n_dyn = 3 * n * N
         opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
@@ -209,11 +223,12 @@ class _Collocation:
 
     def solve(self, z0, scales, q_start, q_goal, box: dict[str, np.ndarray],
               rows: dict[str, tuple[np.ndarray, np.ndarray]], end_rates=None,
-              duration: tuple[float, float] = (1e-6, np.inf)):
+              duration: tuple[float, float] = (1e-6, np.inf), fixed=()):
         """Solve from ``z0``; ``box``: position (lower, upper), |qd|, |qdd|, |u| bounds,
         everywhere; ``rows``: (lo, hi) of each kind checked at the check points;
         ``scales``: (1 + 4 n,); ``end_rates``: ((qd, qdd) at the start, at the goal),
-        default zero; ``duration``: the range of T [s]."""
+        default zero; ``duration``: the range of T [s]; ``fixed``: (node, positions) of
+        the joint-space via points (their velocities and accelerations are free)."""
         n, N = self.n, self.N
         sc = [scales[1 + m * n:1 + (m + 1) * n] for m in range(4)]
         lo_x = np.zeros((3 * n, N + 1))
@@ -229,12 +244,16 @@ class _Collocation:
             lo_x[:n, col] = hi_x[:n, col] = qe / sc[0]
             lo_x[n:2 * n, col] = hi_x[n:2 * n, col] = qd_e / sc[1]
             lo_x[2 * n:, col] = hi_x[2 * n:, col] = qdd_e / sc[2]
-        if self.n_tool:  # the goal's positions are free within the range
-            lo_x[:n, N], hi_x[:n, N] = box["lower"] / sc[0], box["upper"] / sc[0]
+        for node, _, _ in self.tools:  # a tool target's positions are free within the range
+            lo_x[:n, node], hi_x[:n, node] = box["lower"] / sc[0], box["upper"] / sc[0]
+        for node, qv in fixed:
+            lo_x[:n, node] = hi_x[:n, node] = np.asarray(qv, float) / sc[0]
         lo_u = np.repeat((-box["jerk"] / sc[3])[:, None], N, axis=1)
-        lbx = np.concatenate([[duration[0] / scales[0]], lo_x.ravel(order="F"),
+        P = self.P
+        t_lo, t_hi = ((duration[0], duration[1]) if P == 1 else (1e-6, np.inf))
+        lbx = np.concatenate([np.full(P, t_lo / scales[0]), lo_x.ravel(order="F"),
                               lo_u.ravel(order="F")])
-        ubx = np.concatenate([[duration[1] / scales[0]], hi_x.ravel(order="F"),
+        ubx = np.concatenate([np.full(P, t_hi / scales[0]), hi_x.ravel(order="F"),
                               (-lo_u).ravel(order="F")])
         lo_p = np.concatenate([rows[k][0] for k in self.kinds])
         hi_p = np.concatenate([rows[k][1] for k in self.kinds])
@@ -242,8 +261,10 @@ class _Collocation:
         lo_q = np.tile(np.concatenate([box["lower"], box["lower"]]), N)
         hi_q = np.tile(np.concatenate([box["upper"], box["upper"]]), N)
         lo_tool, hi_tool = np.zeros(self.n_tool), np.zeros(self.n_tool)
-        if self.n_tool == 6:
-            hi_tool[-1] = np.inf
+        hi_tool[np.array(self.tool_rows, bool)] = np.inf
+        if P > 1:
+            lo_tool = np.append(lo_tool, duration[0] / scales[0])
+            hi_tool = np.append(hi_tool, duration[1] / scales[0])
         lbg = np.concatenate([np.zeros(self.n_dyn), -v, lo_q, np.tile(lo_p, self.points),
                               lo_tool])
         ubg = np.concatenate([np.zeros(self.n_dyn), v, hi_q, np.tile(hi_p, self.points),
@@ -271,18 +292,30 @@ def retime_guess(robot: Robot, q_start, q_goal, limits: Limits, jerk, effort_rat
 
 
 def _pack(T, q, qd, qdd, u, scales, n):
+    """z from phase durations ``T`` (a number or one per phase) and the states."""
     sc = [scales[1 + m * n:1 + (m + 1) * n] for m in range(4)]
     X = np.hstack([q / sc[0], qd / sc[1], qdd / sc[2]])  # (N+1, 3n): node-major
-    return np.concatenate([[T / scales[0]], X.ravel(), (u / sc[3]).ravel()])
+    return np.concatenate([np.atleast_1d(T) / scales[0], X.ravel(), (u / sc[3]).ravel()])
 
 
-def _unpack(z, scales, n, N):
+def _unpack(z, scales, n, N, P: int = 1):
+    """(phase durations (P,), q, qd, qdd, u) from z."""
     sc = [scales[1 + m * n:1 + (m + 1) * n] for m in range(4)]
-    T = z[0] * scales[0]
-    X = z[1:1 + 3 * n * (N + 1)].reshape(N + 1, 3 * n)
+    T = z[:P] * scales[0]
+    X = z[P:P + 3 * n * (N + 1)].reshape(N + 1, 3 * n)
     q, qd, qdd = (X[:, m * n:(m + 1) * n] * sc[m] for m in range(3))
-    u = z[1 + 3 * n * (N + 1):].reshape(N, n) * sc[3]
+    u = z[P + 3 * n * (N + 1):].reshape(N, n) * sc[3]
     return T, q, qd, qdd, u
+
+
+def node_times(T, phases) -> np.ndarray:
+    """Node times [s], shape (N+1,), of phases of durations ``T`` with ``phases`` equal
+    intervals each."""
+    t, start = [np.zeros(1)], 0.0
+    for Tp, m in zip(T, phases, strict=True):
+        t.append(start + Tp * np.arange(1, m + 1) / m)
+        start += Tp
+    return np.concatenate(t)
 
 
 def cubic_trajectory(t, q, qd, qdd, u) -> PPoly:
@@ -297,7 +330,7 @@ def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleratio
               qd_start=None, qd_goal=None, qdd_start=None, qdd_goal=None,
               duration: float | None = None, fixed_duration: bool = False,
               time_weight: float = 1.0, torque_weight: float = 0.0,
-              goal_tool=None) -> tuple[Trajectory, JerkPlanStats]:
+              goal_tool=None, via=()) -> tuple[Trajectory, JerkPlanStats]:
     """Minimum-time motion from ``q_start`` to ``q_goal`` under jerk and, optionally,
     effort-rate limits (see the module docstring); by default from rest to rest with zero
     acceleration at both ends, and the objective ``T``.
@@ -321,6 +354,10 @@ def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleratio
         goal_tool: a tool target for the goal, (position (3,) [m], unit axis (3,) or
             None), or None; ``q_goal`` is then the initial guess of the goal's joint
             positions (an inverse kinematics solution) and the final positions are free.
+        via: points to pass in order at free times, each (positions (n,), tool) with
+            tool None (the positions are passed) or (position (3,), axis (3,) or None)
+            (the positions are a guess); velocities and accelerations there are free.
+            The intervals are shared out evenly between the phases.
 
     Returns:
         (trajectory, stats): the exact piecewise cubic (scheme 'jerk_collocation', node
@@ -356,6 +393,21 @@ def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleratio
 
     if guess not in ("retime", "seven_segment"):
         raise InputError(f"must be 'retime' or 'seven_segment', got {guess!r}", key="guess")
+    via = list(via)
+    P = len(via) + 1
+    if N < 2 * P:
+        raise InputError(f"needs at least {2 * P} intervals (2 per phase), got {N}",
+                         key="intervals")
+    if via and guess == "retime":
+        raise InputError("the retimed guess is for motions without via points", key="guess")
+    phases = tuple(N // P + (1 if k < N % P else 0) for k in range(P))
+    nodes = np.cumsum(phases)  # the node of each via point, then the goal's
+    via_q = []
+    for i, (qv, _) in enumerate(via):
+        qv = np.asarray(qv, float).reshape(-1)
+        if qv.shape != (n,) or not np.all(np.isfinite(qv)):
+            raise InputError(f"must be {n} finite positions", key=f"via[{i}].positions")
+        via_q.append(qv)
     end_rates = []
     for name, qd_e, qdd_e in (("start", qd_start, qdd_start), ("goal", qd_goal, qdd_goal)):
         pair = []
@@ -379,24 +431,45 @@ def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleratio
     started = time.perf_counter()
     if guess == "retime":
         initial = retime_guess(robot, ends[0], ends[1], limits, J, rate, N)
-    else:
+    elif P == 1:
         initial = seven_segment_guess(ends[0], ends[1], limits.velocity,
                                       limits.acceleration, J, N,
                                       duration if fixed_duration else None)
+    else:  # rest to rest between successive points, phase by phase
+        points = [ends[0], *via_q, ends[1]]
+        pieces = [seven_segment_guess(points[k], points[k + 1], limits.velocity,
+                                      limits.acceleration, J, phases[k]) for k in range(P)]
+        Ts = np.array([pc[0] for pc in pieces])
+        if fixed_duration and Ts.sum() < duration:
+            Ts = Ts * duration / Ts.sum()
+            pieces = [seven_segment_guess(points[k], points[k + 1], limits.velocity,
+                                          limits.acceleration, J, phases[k], Ts[k])
+                      for k in range(P)]
+        initial = (np.array([pc[0] for pc in pieces]),
+                   *(np.vstack([pieces[0][m]] + [pc[m][1:] for pc in pieces[1:]])
+                     for m in (1, 2, 3)),
+                   np.vstack([pc[4] for pc in pieces]))
     finite = np.isfinite
     acc_scale = np.where(finite(limits.acceleration), limits.acceleration,
                          np.maximum(np.max(np.abs(initial[3]), axis=0), 1.0))
     vel_scale = np.where(finite(limits.velocity), limits.velocity, 1.0)
-    scales = np.concatenate([[initial[0]], np.ones(n), vel_scale, acc_scale, J])
+    guess_T = float(np.sum(initial[0]))
+    scales = np.concatenate([[guess_T], np.ones(n), vel_scale, acc_scale, J])
     z = _pack(*initial, scales, n)
-    tool = None
-    if goal_tool is not None:
-        from planner.collocation.bounds import axis_frame
+    from planner.collocation.bounds import axis_frame
 
-        position, axis = goal_tool
-        tool = (np.asarray(position, float), None if axis is None else axis_frame(axis))
+    tools, fixed = [], []
+    for node, (_, target) in zip(nodes, [*via, (None, goal_tool)], strict=True):
+        if target is not None:
+            position, axis = target
+            tools.append((int(node), np.asarray(position, float),
+                          None if axis is None else axis_frame(axis)))
+    for node, qv, (_, target) in zip(nodes, via_q, via, strict=False):
+        if target is None:
+            fixed.append((int(node), qv))
     problem = _Collocation(robot, N, int(checks), rate is not None,
-                           (float(time_weight), float(torque_weight)), limits.effort, tool)
+                           (float(time_weight), float(torque_weight)), limits.effort, tools,
+                           phases)
     build_time = time.perf_counter() - started
 
     true = {"velocity": limits.velocity, "effort": limits.effort, "acceleration":
@@ -411,14 +484,15 @@ def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleratio
         b = {k: true[k] * factors[k] for k in true}
         b["lower"], b["upper"] = limits.lower, limits.upper
         rows = {k: (-b[k], b[k]) for k in CHECKED if k in b}
-        z, st = problem.solve(z, scales, ends[0], ends[1], b, rows, end_rates, t_range)
+        z, st = problem.solve(z, scales, ends[0], ends[1], b, rows, end_rates, t_range, fixed)
         iterations += int(st.get("iter_count", 0))
         status = str(st.get("return_status"))
         if not st.get("success", False):
             raise NoSolutionError(f"the jerk-limited collocation did not converge: IPOPT "
                                   f"{status} after {iterations} iterations")
-        T, q, qd, qdd, u = _unpack(z, scales, n, N)
-        t = np.linspace(0.0, T, N + 1)
+        T_phases, q, qd, qdd, u = _unpack(z, scales, n, N, P)
+        t = node_times(T_phases, phases)
+        T = t[-1]
         pq = cubic_trajectory(t, q, qd, qdd, u)
         dense = dense_jerk_samples(pq, DENSE)
         tau = robot.rnea_batch(dense.q, dense.qd, dense.qdd)
@@ -435,11 +509,12 @@ def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleratio
     traj = Trajectory(robot, pq, pq.derivative(1), pq.derivative(2),
                       scheme="jerk_collocation", node_times=t)
     stats = JerkPlanStats(
-        duration=float(T), guess_duration=float(initial[0]), status=status,
+        duration=float(T), guess_duration=guess_T, status=status,
         iterations=iterations, solves=solves, intervals=N, usage=usage, jerk_usage=jusage,
         times=t, q=q, qd=qd, qdd=qdd, u=u, build_time=build_time,
         solve_time=time.perf_counter() - solve_started, notes=notes,
-        objective=problem.value * float(scales[0]))
+        objective=problem.value * float(scales[0]), target_times=tuple(float(t[k])
+                                                                        for k in nodes))
     return traj, stats
 
 

@@ -42,9 +42,13 @@ def unsupported(problem: Problem) -> tuple[str, str] | None:
                              f"objective must be minimum_time, not {problem.objective.kind}")
     if isinstance(problem.goal, ToolTarget) and problem.method == "retime":
         return "goal", f"{why}, a retimed path needs a joint-space goal (positions)"
-    if problem.via:
-        return "via", (f"{why}, via points are not supported (plan a retime path through "
-                       "them: method: retime with 'path')")
+    for i, point in enumerate(problem.via):
+        if not isinstance(point, ToolTarget) and point.velocities is not None:
+            return f"via[{i}].velocities", (f"{why}, velocities at via points are free; "
+                                            "giving them is not supported")
+        if not isinstance(point, ToolTarget) and point.accelerations is not None:
+            return f"via[{i}].accelerations", (f"{why}, accelerations at via points are "
+                                               "free; giving them is not supported")
     if problem.method == "retime":
         for name, target in (("start", problem.start), ("goal", problem.goal)):
             if not _at_rest(target):
@@ -84,7 +88,7 @@ class JerkSolve:
         self._trajectory: Trajectory | None = None
         self._started = time.perf_counter()
         self.path = None
-        self._ik: np.ndarray | None = None
+        self._ik: list[np.ndarray] | None = None
 
     def _bounds(self) -> dict[str, np.ndarray | None]:
         lim, f = self.limits, self.factors
@@ -112,6 +116,7 @@ class JerkSolve:
             else:
                 fixed = p.objective.kind == "minimum_torque"
                 goal, tool = self._goal()
+                via = self._via()
                 traj, stats = plan_jerk(
                     self.robot, p.start.positions, goal, lim.lower, lim.upper,
                     b["velocity"], b["acceleration"], b["effort"], b["jerk"],
@@ -119,6 +124,7 @@ class JerkSolve:
                     qd_start=p.start.velocities, qd_goal=getattr(p.goal, "velocities", None),
                     qdd_start=p.start.accelerations,
                     qdd_goal=getattr(p.goal, "accelerations", None), goal_tool=tool,
+                    via=via,
                     duration=p.duration, fixed_duration=fixed,
                     time_weight=p.objective.time_weight,
                     torque_weight=p.objective.torque_weight)
@@ -135,23 +141,43 @@ class JerkSolve:
                            "elapsed": time.perf_counter() - self._started})
         return True
 
-    def _goal(self):
-        """(joint positions of the goal or their guess, the tool target or None): a tool
-        goal's guess is the inverse kinematics nearest the start, solved once."""
-        goal = self.problem.goal
-        if not isinstance(goal, ToolTarget):
-            return goal.positions, None
+    def _guesses(self) -> list[np.ndarray]:
+        """Joint positions of every via point and the goal, or their guess for a tool
+        target: the inverse kinematics nearest the point before, solved once."""
         if self._ik is None:
             from planner.collocation.ik import solve_ik
 
-            q, err = solve_ik(self.robot, goal, np.asarray(self.problem.start.positions, float),
-                              self.limits.lower, self.limits.upper)
-            if err > 1e-6:
-                raise NoSolutionError(f"the goal's tool target is out of reach within the "
-                                      f"joint ranges (inverse kinematics misses it by "
-                                      f"{err:.3g})")
-            self._ik = q
-        return self._ik, (goal.position, goal.axis)
+            out, before = [], np.asarray(self.problem.start.positions, float)
+            targets = [*self.problem.via, self.problem.goal]
+            names = [f"via[{i}]" for i in range(len(self.problem.via))] + ["goal"]
+            for name, target in zip(names, targets, strict=True):
+                if isinstance(target, ToolTarget):
+                    q, err = solve_ik(self.robot, target, before, self.limits.lower,
+                                      self.limits.upper)
+                    if err > 1e-6:
+                        raise NoSolutionError(
+                            f"{name}: the tool target is out of reach within the joint "
+                            f"ranges (inverse kinematics misses it by {err:.3g})")
+                else:
+                    q = np.asarray(target.positions, float)
+                out.append(q)
+                before = q
+            self._ik = out
+        return self._ik
+
+    def _goal(self):
+        """(joint positions of the goal or their guess, the tool target or None)."""
+        goal = self.problem.goal
+        if not isinstance(goal, ToolTarget):
+            return goal.positions, None
+        return self._guesses()[-1], (goal.position, goal.axis)
+
+    def _via(self) -> list:
+        """The via points as ``plan_jerk`` takes them: (positions or their guess, tool
+        target (position, axis) or None)."""
+        guesses = self._guesses()
+        return [(guesses[i], (v.position, v.axis) if isinstance(v, ToolTarget) else None)
+                for i, v in enumerate(self.problem.via)]
 
     # -- what the check between points calls ----------------------------------------
     @property
@@ -211,7 +237,7 @@ class JerkSolve:
                       limit_usage=check.limit_usage(),
                       verification=verification_record(check, refinement.resolves),
                       notes=notes,
-                      target_times=() if p.method == "retime" else (traj.duration,))
+                      target_times=tuple(getattr(self.stats, "target_times", ())))
         if not refinement.passed:
             return PlanResult(success=False, status=Status.LIMITS_BETWEEN_POINTS,
                               message=(f"the jerk-limited plan still exceeds a limit between "
