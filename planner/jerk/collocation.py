@@ -23,7 +23,12 @@ which are constrained within the bounds (sufficient, and tight as ``h -> 0``). E
 ``tau = rnea(q, qd, qdd)`` and the effort rate ``d tau/dt``
 (:func:`planner.jerk.usage.effort_rate_expr`, with the interval's own jerk) are
 constrained at check points: both ends of each interval and ``checks`` evenly spaced
-interior points. The motion starts and ends at rest with zero acceleration.
+interior points. The motion starts and ends at rest with zero acceleration unless end
+velocities and accelerations are given. With via points there is one phase per via
+point and one to the goal, each of free duration with its share of the intervals; a
+via point fixes the positions at its node or (a tool target) the tool's position and
+approach axis there. The objective is ``time_weight T + torque_weight E``, ``E`` the
+integral of ``sum_i (tau_i / effort_i)^2`` by the quadrature of the check points.
 
 The exact piecewise cubic is checked on a dense grid; an effort or effort-rate limit
 exceeded between check points is tightened by its excess and the problem re-solved from
