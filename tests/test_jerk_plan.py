@@ -137,6 +137,7 @@ def test_what_the_jerk_methods_cannot_plan_is_an_input_error(tmp_path, changes, 
     assert "jerk" in str(info.value)
     assert main(["plan", str(path), "--out", str(tmp_path / "out"), "--quiet",
                  "--no-animation"]) == 2
+    assert main(["check", str(path)]) == 2  # told before any solve
 
 
 def test_end_accelerations_need_jerk_limits(tmp_path):

@@ -88,6 +88,12 @@ def check_file(path: Path) -> tuple[str, str]:
     goal = "tool target" if isinstance(problem.goal, ToolTarget) else "joint positions"
     how = (f"{problem.collocation.scheme}, {problem.collocation.intervals} intervals"
            if problem.method == "collocation" else "TOPPRA")
+    if problem.limits.has_rates:  # planned by the jerk-limited methods
+        from planner.jerk.method import check_supported
+
+        check_supported(problem)
+        how = (f"jerk_collocation, {problem.collocation.intervals} intervals"
+               if problem.method == "collocation" else "jerk_retime")
     line = (f"ok: {path}: scenario '{problem.name}' for robot {problem.robot.name}: "
             f"{problem.objective.kind} by {problem.method} ({how}), goal {goal}, "
             f"{len(problem.via)} via points, output {problem.output_rate:g} Hz")

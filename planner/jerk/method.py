@@ -255,6 +255,14 @@ class JerkSolve:
                                    f"({intervals} intervals)"), **common)
 
 
+def check_supported(problem: Problem) -> None:
+    """Raise :class:`~planner.errors.InputError` (file and key) when ``problem`` asks
+    for what the jerk-limited methods do not support (see :func:`unsupported`)."""
+    wrong = unsupported(problem)
+    if wrong:
+        raise InputError(wrong[1], file=problem.source or None, key=wrong[0])
+
+
 def solve(problem: Problem, *, progress: Callable[[dict], None] | None = None) -> PlanResult:
     """Plan ``problem`` (with a jerk or effort-rate limit in force) with the jerk-limited
     method of its ``method``.
@@ -263,10 +271,8 @@ def solve(problem: Problem, *, progress: Callable[[dict], None] | None = None) -
         InputError: the problem asks for what these methods do not support (see
             :func:`unsupported`).
     """
-    wrong = unsupported(problem)
-    if wrong:
-        raise InputError(wrong[1], file=problem.source or None, key=wrong[0])
+    check_supported(problem)
     return JerkSolve(problem, progress=progress).run()
 
 
-__all__ = ["JerkSolve", "solve", "unsupported"]
+__all__ = ["JerkSolve", "check_supported", "solve", "unsupported"]
