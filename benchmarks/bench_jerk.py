@@ -25,6 +25,8 @@ from planner.retime.path import build_path
 ROOT = Path(__file__).resolve().parent.parent
 JERK = np.array([500.0, 800.0, 200.0, 2000.0, 2000.0])
 GOAL = np.array([1.5, -1.0, -0.15, 1.0, 0.5])
+SCENARIO_PAIRS = (("reference", "reference_jerk"), ("pick_and_place", "pick_and_place_jerk"),
+                  ("retime", "retime_jerk"))
 PATH = [np.zeros(5), [0.4, -0.6, -0.05, 0.2, 0.3], [1.0, -0.3, -0.12, 0.6, 0.6], GOAL]
 
 
@@ -77,6 +79,13 @@ def main() -> None:
         rows.append(("retime (3-segment spline)", N, "jerk", st.duration, top.duration,
                      st.iterations, st.solves, t_rj, t_top))
     r_dur, r_use = ruckig_motion(robot, L, np.zeros(5), GOAL)
+    plans = []  # the shipped scenarios through planner.plan, without and with jerk limits
+    for base, smooth in SCENARIO_PAIRS:
+        b, t_b = timed(lambda s=base: planner.plan(ROOT / "scenarios" / f"{s}.yaml"))
+        j, t_j = timed(lambda s=smooth: planner.plan(ROOT / "scenarios" / f"{s}.yaml"))
+        assert b.success and j.success, (base, smooth)
+        plans.append((base, smooth, b.duration, j.duration, t_b, t_j,
+                      j.verification["worst_usage"]["jerk"]))
 
     lines = [header, "", "Chula 2, jerk limits [500, 800, 200, 2000, 2000] (rad/s^3, m/s^3),"
              " nominal velocity, acceleration and effort limits; rest to rest with zero "
@@ -98,7 +107,20 @@ def main() -> None:
               "synchronised, same velocity, acceleration and jerk limits): "
               f"{r_dur:.6f} s, effort usage under the true dynamics "
               f"{', '.join(f'{robot.joint_names[j]} {100 * u:.0f} %' for j, u in enumerate(r_use))}"
-              " (above 100 %: the arm cannot follow it)."]
+              " (above 100 %: the arm cannot follow it). Ruckig's free version has no "
+              "intermediate waypoints, so it cannot retime the bang-bang plan's own (curved) "
+              "path: the straight joint line between the same ends is the closest it "
+              "offers.",
+              "", "The shipped scenarios through `planner.plan` (wall time of the whole call: "
+              "reading, solving, the check between points and, for minimum-time "
+              "collocation, the TOPPRA baseline), each without and with jerk limits, "
+              "in the same process:", "",
+              "| scenario | jerk-limited twin | duration [s] | jerk-limited [s] | duration "
+              "ratio | time [s] | jerk-limited time [s] | time ratio | worst jerk usage |",
+              "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for base, smooth, d, dj, t, tj, ju in plans:
+        lines.append(f"| {base} | {smooth} | {d:.6f} | {dj:.6f} | {dj / d:.4f} | {t:.2f} "
+                     f"| {tj:.2f} | {tj / t:.1f} | {ju:.4f} |")
     write_section("bench_jerk", "## Jerk limits (`benchmarks/bench_jerk.py`)\n\n"
                   + "\n".join(lines))
     print("\n".join(lines))
