@@ -37,10 +37,14 @@ class JointTarget:
         positions: joint positions [rad or m], shape (n,).
         velocities: joint velocities [rad/s or m/s], shape (n,), or None: zero (at rest)
             for a start or goal, free for a via point.
+        accelerations: joint accelerations [rad/s^2 or m/s^2], shape (n,), or None:
+            zero at a start or goal planned under jerk limits (the only plans that use
+            them), free otherwise.
     """
 
     positions: np.ndarray
     velocities: np.ndarray | None = None
+    accelerations: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -200,6 +204,8 @@ class Problem:
                                           and self.scales not in (None, self.limits.scales))
         if derived:  # none given, or derived with other scales (a replaced ``scales``)
             scales = self.scales or LimitScales()
-            object.__setattr__(self, "limits", Limits.from_model(self.robot.model, scales))
+            rates = None if self.limits is None else self.limits.rates  # kept when rescaled
+            object.__setattr__(self, "limits", Limits.from_model(self.robot.model, scales,
+                                                                 rates=rates))
         if self.scales is None:
             object.__setattr__(self, "scales", self.limits.scales)

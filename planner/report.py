@@ -4,7 +4,9 @@ The summary gives the duration, the objective, the worst usage of each limit per
 the verification results, for minimum-time plans the TOPPRA baseline, and how long each
 phase took when known. The figure has one panel each for position, velocity,
 acceleration and effort, every joint's curve as a fraction of its limit, the limits
-drawn as dashed lines. matplotlib is imported only inside
+drawn as dashed lines (and a jerk panel, for plans under a jerk or effort-rate limit;
+the summary then adds a table of the jerk and effort-rate usage). matplotlib is
+imported only inside
 :func:`write_figure` (Agg canvas, no display needed).
 """
 
@@ -25,6 +27,7 @@ from planner.trajectory import LimitUsage
 
 ROWS = (("position", "q", "rad", "m"), ("velocity", "qd", "rad/s", "m/s"),
         ("acceleration", "qdd", "rad/s²", "m/s²"), ("effort", "tau", "N·m", "N"))
+JERK_ROW = ("jerk", "qddd", "rad/s³", "m/s³")
 
 
 def summary_text(result: PlanResult, usage: LimitUsage | None = None, *,
@@ -54,6 +57,9 @@ def summary_text(result: PlanResult, usage: LimitUsage | None = None, *,
     if usage is not None:
         lines.append("")
         lines.extend(usage_table(usage, p.robot.joint_names))
+    if result.trajectory is not None and p.limits.has_rates:
+        lines.append("")
+        lines.extend(rate_table(result))
     if result.verification:
         lines.append("")
         lines.extend(certificate_lines(result.verification))
@@ -113,6 +119,34 @@ def certificate_lines(v: dict[str, Any]) -> list[str]:
         text = detail.get(key, "")
         lines.append(f"  {key}: {word}" + (f" ({text})" if text else ""))
     return lines
+
+
+def rate_table(result: PlanResult) -> list[str]:
+    """Rows of the jerk and effort-rate limits per joint, their peak on the check's grid
+    and its usage (a fraction of the limit; '-' where a joint has no limit)."""
+    from planner.check import check_trajectory
+
+    p, traj = result.problem, result.trajectory
+    check = check_trajectory(traj, p.limits, problem=p)
+    kinds = [k for k in ("jerk", "effort_rate") if getattr(p.limits, k) is not None]
+    header, align = ["joint"], "l"
+    for k in kinds:
+        header += [f"{k} limit", "usage"]
+        align += "rr"
+    rows = []
+    for j, name in enumerate(p.robot.joint_names):
+        row = [name]
+        for k in kinds:
+            bound = getattr(p.limits, k)[j]
+            finite = np.isfinite(bound)
+            row += [f"{bound:.4g}" if finite else "-",
+                    f"{check.per_item(k)[j]:.4f}" if finite else "-"]
+        rows.append(row)
+    units = "jerk [rad/s³ or m/s³]" + (", effort rate [N·m/s or N/s]"
+                                        if "effort_rate" in kinds else "")
+    return [f"jerk and effort-rate usage ({units}; fraction of the limit, "
+            f"{check.per_interval + 1} samples per interval):",
+            *("  " + line for line in format_table(header, rows, align))]
 
 
 def baseline_line(baseline: dict[str, Any]) -> str:
@@ -217,10 +251,15 @@ def write_figure(result: PlanResult, path: str | Path, *, per_interval: int = 10
     values = {"q": s.q, "qd": s.qd, "qdd": s.qdd, "tau": s.tau}
     bounds = {"position": (limits.lower, limits.upper), "velocity": limits.velocity,
               "acceleration": limits.acceleration, "effort": limits.effort}
-    fig = Figure(figsize=(9.0, 8.0), dpi=90)
+    rows = ROWS
+    if limits.has_rates:  # a jerk panel, only for plans under a jerk or effort-rate limit
+        values["qddd"] = np.asarray(traj.qdd_poly.derivative()(s.t), float).reshape(s.q.shape)
+        bounds["jerk"] = limits.jerk if limits.jerk is not None else np.full(robot.n, np.inf)
+        rows = (*ROWS, JERK_ROW)
+    fig = Figure(figsize=(9.0, 8.0 * len(rows) / len(ROWS)), dpi=90)
     FigureCanvasAgg(fig)
-    axes = fig.subplots(len(ROWS), 1, sharex=True, squeeze=False)[:, 0]
-    for ax, (kind, key, _, _) in zip(axes, ROWS, strict=True):
+    axes = fig.subplots(len(rows), 1, sharex=True, squeeze=False)[:, 0]
+    for ax, (kind, key, _, _) in zip(axes, rows, strict=True):
         for j, name in enumerate(robot.joint_names):
             fraction, limited = _fraction(values[key][:, j], *_bounds(bounds[kind], j))
             ax.plot(s.t, fraction, lw=1.3, color=f"C{j % 10}",
@@ -322,4 +361,4 @@ def _bounds(bound: Any, j: int) -> tuple[float, float]:
 
 
 __all__ = ["baseline_line", "certificate_lines", "display_width", "format_table",
-           "phase_timings", "summary_text", "usage_table", "write_figure"]
+           "phase_timings", "rate_table", "summary_text", "usage_table", "write_figure"]

@@ -74,6 +74,11 @@ def write_outputs(result: PlanResult, out_dir: str | Path, *, animation: bool = 
     usage = result.limit_usage or traj.limit_usage(problem.limits)
     samples = traj.sample_uniform(rate)
     names = traj.joint_names
+    rates = {}  # jerks and effort rates of the samples, for plans under such limits
+    if problem.limits.has_rates:
+        from planner.jerk.usage import sample_rates
+
+        rates = sample_rates(traj, problem.limits, samples)
     from planner import report as report_module
 
     timings = report_module.phase_timings(result, timings)
@@ -92,7 +97,7 @@ def write_outputs(result: PlanResult, out_dir: str | Path, *, animation: bool = 
         try:
             write_csv(folder / "trajectory.csv", samples, names)
             write_npz(folder / "trajectory.npz", samples, names, problem.limits,
-                      traj.node_times)
+                      traj.node_times, rates)
             log = result.log or f"(no solver log: method {result.method})\n"
             (folder / "ipopt.log").write_text(log, encoding="utf-8")
             if animation:
@@ -107,7 +112,8 @@ def write_outputs(result: PlanResult, out_dir: str | Path, *, animation: bool = 
         timings["write"] = time.perf_counter() - t_write
         meta = trajectory_meta(result, usage, stage.out_dir, rate)
         meta["timings"] = dict(timings)
-        write_json(folder / "trajectory.json", trajectory_document(samples, names, meta))
+        write_json(folder / "trajectory.json", trajectory_document(
+            samples, names, meta, {f"{k}s": v for k, v in rates.items()}))
         if report:
             (folder / "report.txt").write_text(
                 report_module.summary_text(result, usage, timings=timings) + "\n",
@@ -157,7 +163,8 @@ def trajectory_meta(result: PlanResult, usage: LimitUsage, out_dir: Path,
                         "nodes": len(traj.node_times)},
         "limit_usage": usage.as_dict(traj.joint_names),
         "limits": problem.limits.per_joint(traj.joint_names),
-        "scales": None if problem.scales is None else dataclasses.asdict(problem.scales),
+        "scales": None if problem.scales is None else (problem.limits.scale_dict()
+                                                       or dataclasses.asdict(problem.scales)),
         "baseline": result.baseline,
         "target_times": list(result.target_times),
         "verification": result.verification,

@@ -376,6 +376,8 @@ def read_value(r: Reader, key: str, spec: Any) -> Any:
         if x is None:
             r.error(f"must be {number_problem(value)}", key)
         value = x
+    elif spec.kind is tuple:  # a list of numbers: each entry read as a YAML number
+        value = read_vector(r, key, value, None)
     reason = spec.problem(value)
     if reason:
         r.error(reason, key)
