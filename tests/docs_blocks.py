@@ -104,11 +104,16 @@ def fresh_clone(dest: Path, venv: Path) -> Path:
     return dest
 
 
+MAKE_VARIABLES = ("MAKELEVEL", "MAKEFLAGS", "MFLAGS", "MAKEOVERRIDES")
+
+
 def user_env(venv: Path, **extra: str) -> dict[str, str]:
     """The environment of a new user's shell: no virtual environment active, no other
-    ``planner`` on the PATH."""
+    ``planner`` on the PATH, and not inside a ``make`` (whose variables would make a
+    nested ``make`` print "Entering/Leaving directory")."""
     env = {k: v for k, v in os.environ.items()
-           if k not in ("VIRTUAL_ENV", "PYTHONPATH", "PYTHONHOME", "PYTHONSTARTUP")}
+           if k not in ("VIRTUAL_ENV", "PYTHONPATH", "PYTHONHOME", "PYTHONSTARTUP",
+                        *MAKE_VARIABLES)}
     keep = []
     for entry in env.get("PATH", "").split(os.pathsep):
         folder = Path(entry) if entry else None

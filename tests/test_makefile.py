@@ -20,10 +20,14 @@ BANNER = ("Editable installation.\n!!\n\n        Please be careful with folders 
           "precedence during imports.\n\n!!")
 
 pytestmark = pytest.mark.skipif(shutil.which("make") is None, reason="needs make")
+# run as a user would, not as a make nested in the one that runs the tests (CI's
+# `make test`), which would add "Entering/Leaving directory" lines
+ENV = {k: v for k, v in os.environ.items()
+       if k not in ("MAKELEVEL", "MAKEFLAGS", "MFLAGS", "MAKEOVERRIDES")}
 
 
 def install_lines() -> list[str]:
-    done = subprocess.run(["make", "--dry-run", "--always-make", "venv"], cwd=ROOT,
+    done = subprocess.run(["make", "--dry-run", "--always-make", "venv"], cwd=ROOT, env=ENV,
                           capture_output=True, text=True, timeout=60, check=True)
     return [line for line in done.stdout.splitlines() if " pip install " in line]
 
@@ -64,7 +68,7 @@ def test_the_filter_hides_the_banner_and_nothing_else():
 
 
 def test_make_demo_ends_with_two_lines_on_where_and_what():
-    done = subprocess.run(["make", "--dry-run", "demo"], cwd=ROOT, capture_output=True,
+    done = subprocess.run(["make", "--dry-run", "demo"], cwd=ROOT, env=ENV, capture_output=True,
                           text=True, timeout=60, check=True)
     last = done.stdout.strip().splitlines()[-2:]
     assert all(line.startswith("echo ") for line in last), last
