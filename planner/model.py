@@ -93,6 +93,44 @@ class Payload:
 
 
 @dataclass(frozen=True)
+class LinkShape:
+    """A collision shape given in a model file, in the frame of the link it belongs to.
+
+    Attributes:
+        link: the link (1..n: the link joint ``link`` moves).
+        a, b: end points of the capsule's segment in frame ``link`` [m] (equal: a sphere).
+        radius: [m] > 0.
+        name: used in messages ('' gives 'link 2 shape 1').
+    """
+
+    link: int
+    a: tuple[float, float, float]
+    b: tuple[float, float, float]
+    radius: float
+    name: str = ""
+
+
+@dataclass(frozen=True)
+class Collision:
+    """A model's collision geometry (see ``docs/model-format.md``).
+
+    Attributes:
+        radius: one capsule radius [m] for the default shapes of every link, or None
+            for the radii derived from the links' masses and inertias.
+        radii: ((link, radius), ...) per-link radii of the default shapes, overriding
+            ``radius``.
+        shapes: shapes given per joint; a link with shapes given has no default shape.
+        allowed_pairs: link index pairs (0 = base) that may touch: no self-collision
+            check between them.
+    """
+
+    radius: float | None = None
+    radii: tuple[tuple[int, float], ...] = ()
+    shapes: tuple[LinkShape, ...] = ()
+    allowed_pairs: tuple[tuple[int, int], ...] = ()
+
+
+@dataclass(frozen=True)
 class RobotModel:
     """A validated robot model.
 
@@ -106,6 +144,7 @@ class RobotModel:
         source: file the model was read from ('' when built in code).
         file_hash: sha256 of that file's bytes ('' when built in code).
         description: free text (where the numbers come from).
+        collision: the collision geometry (default: capsules around the DH skeleton).
     """
 
     name: str
@@ -119,6 +158,7 @@ class RobotModel:
     source: str = ""
     file_hash: str = ""
     description: str = ""
+    collision: Collision = field(default_factory=Collision)
 
     @property
     def n(self) -> int:

@@ -13,6 +13,7 @@ from typing import Literal, get_args
 
 import numpy as np
 
+from planner.geometry.shapes import Obstacle, Sphere
 from planner.limits import Limits, LimitScales
 from planner.options import option, spec_of
 from planner.robot import Robot
@@ -23,6 +24,7 @@ SCHEMES: tuple[str, ...] = get_args(Scheme)
 METHODS: tuple[str, ...] = get_args(Method)
 MAX_DURATION = 3600.0  # [s]
 MAX_WEIGHT = 1e6  # of an objective term
+DEFAULT_CLEARANCE = 0.005  # [m] between links and obstacles
 
 
 @dataclass(frozen=True, eq=False)
@@ -155,7 +157,12 @@ class Problem:
         output_rate: samples per second in the exported files [1/s].
         name: the problem's name (the scenario file's stem).
         source: the scenario file, or ''.
-        obstacles: spheres to draw, each (center (3,), radius) [m] (not yet avoided).
+        obstacles: obstacles in the base frame, each a ``Sphere``, ``Box``, ``Capsule`` or
+            ``HalfSpace`` of :mod:`planner.geometry` (a ``(center, radius)`` pair is
+            taken as a sphere); every link avoids every one, and with any obstacle
+            the non-adjacent links avoid each other too.
+        clearance: the margin [m] every link keeps from every obstacle (and from the
+            other links), everywhere along the motion.
         scales: the fractions of the model's velocity, acceleration and effort limits
             planned under; None (the default) takes those the limits were derived
             with, else 1. It stays None for limits given directly.
@@ -176,10 +183,13 @@ class Problem:
     output_rate: float = option(100.0, key="output.rate", positive=True, high=10000.0)
     name: str = "problem"
     source: str = ""
-    obstacles: tuple[tuple[np.ndarray, float], ...] = ()
+    obstacles: tuple[Obstacle, ...] = ()
     scales: LimitScales | None = None
+    clearance: float = option(DEFAULT_CLEARANCE, key="clearance", nonnegative=True, high=1.0)
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "obstacles", tuple(
+            Sphere(ob[0], ob[1]) if isinstance(ob, tuple) else ob for ob in self.obstacles))
         derived = self.limits is None or (self.limits.scales is not None
                                           and self.scales not in (None, self.limits.scales))
         if derived:  # none given, or derived with other scales (a replaced ``scales``)

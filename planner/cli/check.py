@@ -12,6 +12,8 @@ import sys
 from pathlib import Path
 
 from planner.errors import InputError, NoSolutionError
+from planner.geometry import model_link_shapes
+from planner.geometry.records import describe_obstacle
 from planner.io.model_file import load_model
 from planner.io.scenario import is_scenario, read_scenario
 from planner.io.yaml_reader import load_yaml
@@ -45,7 +47,9 @@ def check_file(path: Path) -> tuple[str, str]:
     if isinstance(data, dict) and "joints" in data and "robot" not in data:
         model = load_model(path)
         joints = ", ".join(f"{j.name} {j.type}" for j in model.joints)
-        return f"ok: {path}: model '{model.name}' with {model.n} joints ({joints})", ""
+        shapes = model_link_shapes(model)
+        return (f"ok: {path}: model '{model.name}' with {model.n} joints ({joints}), "
+                f"{len(shapes)} collision shapes ({_shape_summary(shapes)})"), ""
     if not is_scenario(data):
         raise InputError("is neither a robot model (it would list 'joints') nor a scenario "
                          "(it would name its 'robot')", file=str(path))
@@ -59,4 +63,11 @@ def check_file(path: Path) -> tuple[str, str]:
     line = (f"ok: {path}: scenario '{problem.name}' for robot {problem.robot.name}: "
             f"{problem.objective.kind} by {problem.method} ({how}), goal {goal}, "
             f"{len(problem.via)} via points, output {problem.output_rate:g} Hz")
+    if problem.obstacles:
+        line += (f"; {len(problem.obstacles)} obstacles kept {problem.clearance:g} m clear: "
+                 + "; ".join(describe_obstacle(ob) for ob in problem.obstacles))
     return line, gravity_hint(problem)
+
+
+def _shape_summary(shapes) -> str:
+    return ", ".join(f"{s.name} r {s.radius:g}" for s in shapes)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from planner.geometry import model_link_shapes
+from planner.geometry.records import describe_link_shape
 from planner.io.model_file import load_model
 from planner.report import format_table
 
@@ -48,6 +50,12 @@ def summary(model) -> str:
     lines.append("inertias [kg m^2] about the centre of mass, in the link's frame")
     if model.payload.mass > 0:
         lines.append(f"payload {model.payload.mass:g} kg at {list(model.payload.position)} m")
+    lines.append("")
+    lines.append("collision shapes (capsules; the planner keeps them clear of obstacles):")
+    lines += [f"  {describe_link_shape(s)}" for s in model_link_shapes(model)]
+    if model.collision.allowed_pairs:
+        pairs = ", ".join(f"{a}-{b}" for a, b in model.collision.allowed_pairs)
+        lines.append(f"  links allowed to touch: {pairs}")
     return "\n".join(lines)
 
 

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from planner.errors import InputError
+from planner.geometry import obstacle_from_mapping
 from planner.io.model_file import load_robot
 from planner.io.scenario import load_scenario
 from planner.io.trajectory_files import JSON_FIELDS, read_trajectory_json
@@ -121,9 +122,8 @@ def scenario_problem(path: Path, meta: dict, override: str | None, robot: Robot,
     listed = meta.get("obstacles")
     for item in listed if isinstance(listed, list) else []:
         try:
-            obstacles.append((np.asarray(item["center"], float).reshape(3),
-                              float(item["radius"])))
-        except (KeyError, TypeError, ValueError):
+            obstacles.append(obstacle_from_mapping(item))
+        except InputError:
             continue
     name = str(meta.get("name") or path.parent.name or path.stem)
     return Problem(robot=robot, start=JointTarget(samples.q[0]),

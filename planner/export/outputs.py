@@ -15,6 +15,8 @@ from typing import Any
 
 from planner.errors import InputError, NoSolutionError
 from planner.export.folder import Staging, absolute
+from planner.geometry.motion import clearance_meta
+from planner.geometry.records import obstacle_mapping
 from planner.io.trajectory_files import (
     rows_problem,
     trajectory_document,
@@ -124,7 +126,8 @@ def trajectory_meta(result: PlanResult, usage: LimitUsage, out_dir: Path,
         "verification": result.verification,
         "notes": list(result.notes),
         "output_rate": rate,
-        "obstacles": [{"center": list(c), "radius": r} for c, r in problem.obstacles],
+        "obstacles": [obstacle_mapping(ob) for ob in problem.obstacles],
+        "clearance": clearance_meta(problem, traj),
     }
 
 

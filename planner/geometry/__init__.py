@@ -31,6 +31,7 @@ from planner.geometry.distance import (
     signed_distance,
     smoothing_gap,
 )
+from planner.geometry.model_shapes import model_link_shapes, problem_clearances
 from planner.geometry.rrt import PathSearchResult, find_path, segment_is_free
 from planner.geometry.shapes import (
     Box,
@@ -80,8 +81,10 @@ __all__ = [
     "link_segments_expr",
     "link_sphere",
     "max_point_speed",
+    "model_link_shapes",
     "obstacle_distance_expr",
     "obstacle_from_mapping",
+    "problem_clearances",
     "segment_is_free",
     "segment_segment_expr",
     "shape_speed_weights",

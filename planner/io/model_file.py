@@ -15,8 +15,10 @@ from planner.io.yaml_reader import Reader, load_yaml
 from planner.model import (
     AXES,
     JOINT_TYPES,
+    Collision,
     Joint,
     JointLimits,
+    LinkShape,
     Payload,
     RobotModel,
     inertia_matrix,
@@ -26,8 +28,10 @@ from planner.robot import Robot
 
 MAX_PAYLOAD = 1e4  # [kg]: anything heavier is a typo
 
-_TOP_KEYS = ("name", "description", "convention", "gravity", "tool", "payload", "joints")
-_JOINT_KEYS = ("name", "type", "dh", "limits", "link", "friction", "armature")
+_TOP_KEYS = ("name", "description", "convention", "gravity", "tool", "payload", "joints",
+             "collision")
+_JOINT_KEYS = ("name", "type", "dh", "limits", "link", "friction", "armature", "collision")
+MAX_RADIUS = 10.0  # [m]: a larger link radius is a typo
 
 
 def load_model(path: str | Path) -> RobotModel:
@@ -75,8 +79,16 @@ def load_model(path: str | Path) -> RobotModel:
     if not items:
         root.error("must list at least one joint", "joints")
     joints = []
+    radii: list[tuple[int, float]] = []
+    shapes: list[LinkShape] = []
     for i, item in enumerate(items):
-        joints.append(_read_joint(root.item_reader("joints", i, item)))
+        r = root.item_reader("joints", i, item)
+        joints.append(_read_joint(r))
+        radius, given = _read_joint_collision(r, i + 1)
+        if radius is not None:
+            radii.append((i + 1, radius))
+        shapes += given
+    collision = _read_collision(root, len(joints), tuple(radii), tuple(shapes))
     names = [j.name for j in joints]
     for i, nm in enumerate(names):
         if names.index(nm) != i:
@@ -93,7 +105,50 @@ def load_model(path: str | Path) -> RobotModel:
         source=file,
         file_hash=hashlib.sha256(path.read_bytes()).hexdigest(),
         description=description,
+        collision=collision,
     )
+
+
+def _read_joint_collision(r: Reader, link: int) -> tuple[float | None, list[LinkShape]]:
+    """A joint's ``collision: {radius, shapes}``: its link's radius and shapes."""
+    c = r.sub("collision", None)
+    if c is None:
+        return None, []
+    c.check_keys(("radius", "shapes"))
+    radius = c.number("radius", None, positive=True, high=MAX_RADIUS)
+    shapes = []
+    for k, item in enumerate(c.items("shapes", [])):
+        s = c.item_reader("shapes", k, item)
+        if s.has("center"):
+            s.check_keys(("center", "radius", "name"))
+            a = b = s.vector("center", 3)
+        else:
+            s.check_keys(("a", "b", "radius", "name"))
+            a, b = s.vector("a", 3), s.vector("b", 3)
+        shapes.append(LinkShape(link, a, b, s.number("radius", positive=True, high=MAX_RADIUS),
+                                s.text("name", "") or f"link {link} shape {k + 1}"))
+    return radius, shapes
+
+
+def _read_collision(root: Reader, n: int, radii: tuple, shapes: tuple) -> Collision:
+    """The model's ``collision: {radius, base_radius, allowed_pairs}``."""
+    c = root.sub("collision", None)
+    if c is None:
+        return Collision(radii=radii, shapes=shapes)
+    c.check_keys(("radius", "base_radius", "allowed_pairs"))
+    radius = c.number("radius", None, positive=True, high=MAX_RADIUS)
+    if c.has("base_radius"):
+        radii = ((0, c.number("base_radius", positive=True, high=MAX_RADIUS)),) + radii
+    pairs = []
+    for k, item in enumerate(c.items("allowed_pairs", [])):
+        ok = (isinstance(item, list) and len(item) == 2
+              and all(isinstance(x, int) and not isinstance(x, bool) and 0 <= x <= n
+                      for x in item) and item[0] != item[1])
+        if not ok:
+            c.error(f"each pair must be two different link indices from 0 (the base) to {n}, "
+                    f"got {item!r}", "allowed_pairs", at=(c.data["allowed_pairs"], k))
+        pairs.append((min(item), max(item)))
+    return Collision(radius=radius, radii=radii, shapes=shapes, allowed_pairs=tuple(pairs))
 
 
 def read_payload(r: Reader, *, mass: float | None = 0.0) -> Payload:

@@ -18,7 +18,8 @@ every key; in short::
     retime: {gridpoints: 200, start_speed: 0, end_speed: 0}
     output: {rate: 100}
     payload: {mass: 0.5, position: [0, 0, 0]}   # replaces the model's payload
-    obstacles: [{center: [x, y, z], radius: r}] # drawn in the animation, not avoided
+    obstacles: [{center: [x, y, z], radius: r}] # spheres, boxes, capsules, half-spaces
+    clearance: 0.005               # margin [m] kept from every obstacle
     name: reference                # default: the file's stem
 """
 
@@ -31,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from planner.errors import InputError
+from planner.geometry import obstacle_from_mapping, problem_clearances
 from planner.io.model_file import load_model, read_payload
 from planner.io.targets import read_path, read_target
 from planner.io.trajectory_files import rows_problem
@@ -42,7 +44,7 @@ from planner.robot import Robot
 
 TOP_KEYS = ("robot", "name", "description", "objective", "duration", "start", "goal", "via",
             "limits", "method", "path", "collocation", "retime", "output", "payload",
-            "obstacles")
+            "obstacles", "clearance")
 # command-line flags of the options ``with_options`` replaces: (object, field)
 OVERRIDES = {"intervals": ("collocation", "intervals"), "scheme": ("collocation", "scheme"),
              "gridpoints": ("retime", "gridpoints"), "rate": ("problem", "output_rate")}
@@ -114,12 +116,15 @@ def read_scenario(data: Any, path: Path) -> Problem:
     if too_many:
         root.error(f"{too_many} (lower output.rate)", "duration")
 
-    return Problem(
+    problem = Problem(
         robot=robot, start=start, goal=goal, via=via, objective=objective,
         duration=duration, limits=limits, scales=scales, method=method, path=path_points,
         collocation=collocation, retime=retime, output_rate=float(rate), name=name,
         source=str(path), obstacles=_read_obstacles(root),
+        clearance=float(top.get("clearance", default_of(Problem, "clearance"))),
     )
+    _check_points_free(root, problem)
+    return problem
 
 
 def with_options(problem: Problem, *, intervals: int | None = None, scheme: str | None = None,
@@ -206,14 +211,48 @@ def _check_retime_problem(root: Reader, objective: Objective, goal) -> None:
         root.error("is only used by method collocation", "collocation")
 
 
-def _read_obstacles(root: Reader) -> tuple[tuple[np.ndarray, float], ...]:
+def _read_obstacles(root: Reader) -> tuple:
+    """Spheres, boxes, capsules and half-spaces (:func:`obstacle_from_mapping`)."""
     out = []
     for i, item in enumerate(root.items("obstacles", [])):
         ob = root.item_reader("obstacles", i, item)
-        ob.check_keys(("center", "radius"))
-        out.append((np.array(ob.vector("center", 3)), ob.number("radius", positive=True,
-                                                                  high=1e3)))
+        values = dict(ob.data)
+        for key in ("center", "a", "b", "point", "normal", "size", "rpy"):
+            if key in values:
+                values[key] = ob.vector(key, 3, angle=key == "rpy")
+        if "radius" in values:
+            values["radius"] = ob.number("radius", positive=True, high=1e3)
+        if "name" in values:
+            values["name"] = ob.text("name")
+        try:
+            out.append(obstacle_from_mapping(values, key=""))
+        except InputError as err:
+            field = err.key.lstrip(".").split(".")[0] if err.key else None
+            if field is not None and field in ob.data:
+                ob.error(err.reason, field)
+            ob.error(err.reason + (f" ({field})" if field else ""))
     return tuple(out)
+
+
+def _check_points_free(root: Reader, problem: Problem) -> None:
+    """A start, goal or via point (in joint space) closer to an obstacle, or a link to
+    another, than the clearance margin is an input error naming the pair."""
+    clear = problem_clearances(problem)
+    if clear is None or clear.size == 0:
+        return
+    points = [("start", root.sub("start"), problem.start)]
+    points.append(("goal", root.sub("goal"), problem.goal))
+    points += [(f"via[{i}]", root.item_reader("via", i, item), problem.via[i])
+               for i, item in enumerate(root.items("via", []))]
+    for label, reader, target in points:
+        if getattr(target, "positions", None) is None:
+            continue  # a tool target: its joint positions are the solver's
+        name, value = clear.worst(target.positions)
+        if value < problem.clearance:
+            what = "in collision" if value < 0 else "closer than the clearance margin"
+            reader.error(f"the {label} is {what}: {name.replace(' vs ', ' with ')} "
+                         f"(clearance {value:.4g} m, margin {problem.clearance:g} m)",
+                         "positions")
 
 
 __all__ = ["is_scenario", "load_scenario", "read_scenario", "with_options"]

@@ -16,6 +16,7 @@ from scipy.interpolate import CubicHermiteSpline
 from scipy.spatial.transform import Rotation
 
 from planner.errors import InputError
+from planner.geometry.records import obstacle_extent
 from planner.problem import Problem
 from planner.robot import Robot
 from planner.trajectory import Samples, Trajectory
@@ -172,8 +173,7 @@ def build_animation(robot: Robot, motion: Trajectory | Samples, problem: Problem
     if problem is not None:
         commands += problem_commands(robot, problem, sizes)
         points += [np.array([p for _, p, _ in problem_markers(robot, problem)])]
-        points += [np.asarray(c, float) + r * np.vstack([np.eye(3), -np.eye(3)])
-                   for c, r in problem.obstacles]
+        points += [obstacle_extent(ob) for ob in problem.obstacles]
     commands += tool_path_commands(tool)
     commands += [SetTransform(frames[0, i], frame_path(i + 1)) for i in range(robot.n)]
     camera = frame_view(np.vstack(points), margin=sizes.tool_length + sizes.housing_length,

@@ -1,0 +1,43 @@
+"""The link shapes a model file describes, and the clearances of a problem.
+
+:func:`model_link_shapes` turns a model's :class:`~planner.model.Collision` into link
+capsules: the DH skeleton's default capsules (:func:`default_link_shapes`) with the
+model's radius and per-link radii, except on links whose joint lists its own shapes.
+:func:`problem_clearances` is the one :class:`Clearances` of a problem's robot and
+obstacles, built once per (model, obstacles) in this process and shared by the
+collocation, the retiming, the check between points and the report.
+"""
+
+from __future__ import annotations
+
+from planner import caches
+from planner.geometry.clearance import Clearances
+from planner.geometry.shapes import LinkCapsule
+from planner.geometry.skeleton import default_link_shapes
+from planner.model import RobotModel
+
+_CLEARANCES = caches.cache("geometry.clearances", 16)
+
+
+def model_link_shapes(model: RobotModel) -> tuple[LinkCapsule, ...]:
+    """The collision shapes of ``model``, base first (see ``docs/model-format.md``)."""
+    col = model.collision
+    given = {s.link for s in col.shapes}
+    defaults = default_link_shapes(model, radius=col.radius, radii=dict(col.radii))
+    own = tuple(LinkCapsule(s.link, s.a, s.b, s.radius, name=s.name) for s in col.shapes)
+    return tuple(s for s in defaults if s.link not in given) + own
+
+
+def problem_clearances(problem) -> Clearances | None:
+    """The clearances of ``problem`` (its obstacles and the self-collision pairs), or None
+    when it has no obstacles (then nothing is avoided, self-collision included)."""
+    if not problem.obstacles:
+        return None
+    model = problem.robot.model
+    key = (model, tuple(problem.obstacles))
+    return _CLEARANCES.get_or_make(key, lambda: Clearances(
+        problem.robot, problem.obstacles, model_link_shapes(model),
+        allowed_pairs=model.collision.allowed_pairs))
+
+
+__all__ = ["model_link_shapes", "problem_clearances"]
