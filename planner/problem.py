@@ -110,6 +110,8 @@ class CollocationOptions:
         refine_rounds: how many times the NLP may be solved again with tightened bounds
             where a limit is exceeded between collocation points.
         scale_objective: scale the objective to a fixed value at the initial guess.
+        clearance_between_points: bound the clearance between consecutive collocation
+            points in the NLP (not only at them); off only to study what it prevents.
     """
 
     scheme: Scheme = option("hermite_simpson", key="collocation.scheme", choices=SCHEMES)
@@ -118,6 +120,7 @@ class CollocationOptions:
     interior_bounds: bool = option(True)
     refine_rounds: int = option(6, low=0, high=100)
     scale_objective: bool = option(True)
+    clearance_between_points: bool = option(True)
 
 
 @dataclass(frozen=True)

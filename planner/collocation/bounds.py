@@ -13,6 +13,7 @@ import numpy as np
 
 from planner import check as between_points
 from planner.check import Check
+from planner.collocation.nlp.clearance import fill_clearance_bounds
 from planner.collocation.nlp.structure import Layout
 from planner.collocation.nlp.transcription import BuiltNLP, smoothing_weights
 from planner.problem import JointTarget, Problem, ToolTarget
@@ -29,16 +30,20 @@ class PointFactors:
     Attributes:
         node: kind -> (N+1, n) fractions at the nodes.
         mid: kind -> (N, n) fractions at the midpoints (empty without midpoints).
+        clearance: (N,) [m] added to the clearance margin on each interval (raised where
+            the check between points found the clearance short).
     """
 
     node: dict[str, np.ndarray]
     mid: dict[str, np.ndarray]
+    clearance: np.ndarray | None = None
 
     @classmethod
     def ones(cls, layout: Layout) -> PointFactors:
         n, N = layout.n, layout.N
         M = N if layout.midpoints else 0
-        return cls({k: np.ones((N + 1, n)) for k in KINDS}, {k: np.ones((M, n)) for k in KINDS})
+        return cls({k: np.ones((N + 1, n)) for k in KINDS}, {k: np.ones((M, n)) for k in KINDS},
+                   np.zeros(N))
 
     def tighten(self, check: Check, midpoints: bool, margin: float) -> int:
         """Lower the fractions at the collocation points of every interval where
@@ -171,6 +176,7 @@ def numeric_nlp(problem: Problem, built: BuiltNLP, *, factors: PointFactors,
         rows = lay.rows_target[i]
         if isinstance(target, ToolTarget) and target.axis is not None:
             ubg[rows[-1]] = np.inf  # the axis points along the target, not against it
+    fill_clearance_bounds(lay, problem.clearance, factors.clearance, lbg, ubg)
     if lay.row_duration is not None:
         lbg[lay.row_duration] = duration if (fixed and duration is not None) else 0.0
         ubg[lay.row_duration] = np.inf if duration is None else duration

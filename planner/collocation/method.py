@@ -35,9 +35,10 @@ from planner.collocation.bounds import (
     uniform_fractions,
 )
 from planner.collocation.diagnose import failure_message
-from planner.collocation.guess import default_guess, initial_point, trajectory_guess
+from planner.collocation.guess import Motion, default_guess, initial_point, trajectory_guess
 from planner.collocation.ipopt import SUCCESS, run, solver_for, status_of
 from planner.collocation.nlp import BuiltNLP, build_nlp, is_built, structure_of
+from planner.collocation.nlp.clearance import tighten_clearance
 from planner.collocation.settings import setting
 from planner.collocation.solution import Solution, pack, to_trajectory, unpack
 from planner.collocation.validate import validate
@@ -86,11 +87,13 @@ class CollocationSolve:
     """
 
     def __init__(self, problem: Problem, *, guess: Trajectory | None = None,
-                 progress: Callable[[dict], None] | None = None) -> None:
+                 progress: Callable[[dict], None] | None = None,
+                 motion: Motion | None = None) -> None:
         validate(problem)
         self.problem = problem
         self.limits: Limits = problem.limits
         self.guess = guess
+        self.motion = motion  # a ready guessed motion (the avoidance guess), else None
         self.progress = progress
         self.built: BuiltNLP | None = None
         self.factors: PointFactors | None = None
@@ -124,8 +127,12 @@ class CollocationSolve:
         scales = built.kernels.scales
         previous = self.attempts[-1] if self.attempts else None
         if previous is None:
-            motion = trajectory_guess(self.problem, self.guess) if self.guess is not None \
-                else default_guess(self.problem)
+            if self.motion is not None:
+                motion = self.motion
+            elif self.guess is not None:
+                motion = trajectory_guess(self.problem, self.guess)
+            else:
+                motion = default_guess(self.problem)
             self.notes += motion.notes
             self._phase_guess = motion.phase_durations
             x0 = initial_point(lay, scales, motion, self._fractions)
@@ -173,7 +180,10 @@ class CollocationSolve:
         """Lower the bounds at the collocation points of every interval where ``check``
         found an excess (see :meth:`PointFactors.tighten`)."""
         count = self.factors.tighten(check, self.built.layout.midpoints, MARGIN)
-        return f"{count} interval bounds" if count else ""
+        raised = tighten_clearance(self.factors.clearance, check, self.problem.clearance)
+        words = [f"{count} interval bounds"] if count else []
+        words += [f"the clearance margin on {raised} intervals"] if raised else []
+        return ", ".join(words)
 
     def resolve(self) -> bool:
         """Solve again (warm) under the tightened bounds; whether that solve succeeded."""
@@ -295,4 +305,8 @@ def solve(problem: Problem, *, guess: Trajectory | None = None,
     Raises:
         InputError: the problem is wrong as given.
     """
+    if problem.obstacles and guess is None:
+        from planner.collocation.avoidance import solve_avoiding
+
+        return solve_avoiding(problem, progress=progress)
     return CollocationSolve(problem, guess=guess, progress=progress).run()

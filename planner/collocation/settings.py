@@ -11,6 +11,9 @@ scenario file does not set (its field declares no scenario key).
   :meth:`planner.collocation.schemes.Scheme.interior_bounds`).
 - ``scale_objective``: scale the objective to a fixed value at the initial guess (see
   :data:`planner.collocation.bounds.OBJECTIVE_AT_GUESS`).
+- ``clearance_between_points``: the guaranteed clearance bound between consecutive
+  collocation points (:mod:`planner.collocation.nlp.clearance`); off, obstacles are
+  constrained at the points only (links can cut through thin obstacles between them).
 - ``refine_rounds``: how many times the NLP may be solved again with tightened bounds
   where a limit is exceeded between collocation points.
 """

@@ -58,11 +58,11 @@ def problem_commands(robot: Robot, problem: Problem, sizes: SceneSizes) -> list:
                 out += placed(Path(base + (p.name,)), p.geometry,
                               g.MeshPhongMaterial(color=COLORS[kind], opacity=0.6),
                               p.frame_T_piece)
-    for k, (center, radius) in enumerate(problem.obstacles, start=1):
-        T = np.eye(4)
-        T[:3, 3] = np.asarray(center, float)
-        out += placed(Path(ROOT + ("problem", f"obstacle_{k}")), g.Sphere(float(radius)),
-                      g.MeshPhongMaterial(color=COLORS["obstacle"], opacity=0.35), T)
+    from planner.viz.shapes import obstacle_commands
+
+    for k, obstacle in enumerate(problem.obstacles, start=1):
+        out += obstacle_commands(Path(ROOT + ("problem", f"obstacle_{k}")), obstacle,
+                                 g.MeshPhongMaterial(color=COLORS["obstacle"], opacity=0.35))
     return out
 
 

@@ -15,7 +15,8 @@ uniform by default) summing to one.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -41,6 +42,10 @@ class Structure:
         regularized: whether the smoothing term of the objective is present.
         interior: whether the interior bounds (inner Bernstein coefficients of each
             interval's velocity, acceleration and effort) are constraints.
+        obstacles: the obstacles (constants of the NLP's clearance rows; empty: none).
+        clearance_between: whether the clearance bound between points is a constraint.
+        clearances: the problem's :class:`~planner.geometry.Clearances` (not part of the
+            key: it follows from the model and the obstacles).
     """
 
     model: RobotModel
@@ -50,6 +55,9 @@ class Structure:
     targets: tuple[str, ...]
     regularized: bool = False
     interior: bool = True
+    obstacles: tuple = ()
+    clearance_between: bool = True
+    clearances: Any = field(default=None, compare=False, hash=False, repr=False)
 
     @property
     def intervals(self) -> int:
@@ -74,8 +82,13 @@ def split_intervals(total: int, phases: int) -> tuple[int, ...]:
 
 def structure_of(problem: Problem) -> Structure:
     """The structure of ``problem`` (its settings: :mod:`planner.collocation.settings`)."""
+    from planner.geometry.model_shapes import problem_clearances  # geometry sits above
+
     targets = tuple(target_kind(t) for t in (*problem.via, problem.goal))
     kind = problem.objective.kind
+    clear = problem_clearances(problem)
+    if clear is not None and clear.size == 0:
+        clear = None
     return Structure(
         model=problem.robot.model,
         scheme=problem.collocation.scheme,
@@ -84,6 +97,9 @@ def structure_of(problem: Problem) -> Structure:
         targets=targets,
         regularized=kind == "minimum_time" and setting(problem, "regularization") > 0,
         interior=setting(problem, "interior_bounds"),
+        obstacles=tuple(problem.obstacles) if clear is not None else (),
+        clearance_between=bool(setting(problem, "clearance_between_points")),
+        clearances=clear,
     )
 
 

@@ -29,6 +29,7 @@ import numpy as np
 
 from planner import caches
 from planner.collocation.nlp.blocks import AssembledNLP, Block, assemble
+from planner.collocation.nlp.clearance import add_clearance_blocks
 from planner.collocation.nlp.compiled import compiled_kernel, library
 from planner.collocation.nlp.kernels import Kernels, build_kernels
 from planner.collocation.nlp.structure import Layout, Structure
@@ -118,6 +119,9 @@ def _build(s: Structure) -> BuiltNLP:
         fun = kernels.tool if kind == "tool" else kernels.tool_axis
         par = lay.p_target[i][: fun.size1_in(1)][:, None]
         blocks.append(Block(f"target{i}", fun, qvars, par, lay.rows_target[i][:, None]))
+    if s.clearances is not None:
+        blocks += add_clearance_blocks(lay, kernels, s.clearances, interval_vars, w,
+                                       between=s.clearance_between)
     if P > 1:
         blocks.append(Block("duration", _linear("plc_duration", P), lay.t[:, None],
                             np.zeros((0, 1), int), np.array([[lay.row_duration]])))
