@@ -14,8 +14,6 @@ import argparse
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from planner.errors import InputError
 from planner.geometry import obstacle_from_mapping
 from planner.io.model_file import load_robot

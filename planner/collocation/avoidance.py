@@ -20,7 +20,6 @@ blocks it.
 
 from __future__ import annotations
 
-
 from collections.abc import Callable
 
 import numpy as np

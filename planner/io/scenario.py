@@ -29,8 +29,6 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from planner.errors import InputError
 from planner.geometry import obstacle_from_mapping, problem_clearances
 from planner.io.model_file import load_model, read_payload

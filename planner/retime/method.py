@@ -35,6 +35,7 @@ from planner.limits import Limits
 from planner.problem import Problem
 from planner.result import PlanResult, Status, verification_record
 from planner.retime.coefficients import PathCoefficients, build_rows, compute_coefficients
+from planner.retime.clearance import path_clearance_failure
 from planner.retime.diagnose import end_speed_failure, explain
 from planner.retime.path import JointPath, make_gridpoints, position_range_failure
 from planner.retime.profile import Profile, compose_trajectory, run_toppra
@@ -96,6 +97,8 @@ class RetimeSolve:
         cannot be timed whatever TOPPRA does."""
         self._started = time.perf_counter()
         self.failure = position_range_failure(self.path, self.limits, self.robot.joint_names)
+        if not self.failure and self.problem is not None:
+            self.failure = path_clearance_failure(self.problem, self.path)
         if not self.failure:
             self.gridpoints = make_gridpoints(self.path, self.requested_gridpoints)
             self.coefficients = compute_coefficients(self.robot, self.path, self.gridpoints)
