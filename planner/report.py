@@ -47,6 +47,7 @@ def summary_text(result: PlanResult, usage: LimitUsage | None = None) -> str:
     if usage is not None:
         lines.append("")
         lines.extend(usage_table(usage, p.robot.joint_names))
+    lines += clearance_lines(result)
     if result.verification:
         lines.append("")
         lines.append("verification:")
@@ -56,6 +57,20 @@ def summary_text(result: PlanResult, usage: LimitUsage | None = None) -> str:
         lines.append("notes:")
         lines.extend(f"  - {n}" for n in result.notes)
     return "\n".join(lines)
+
+
+def clearance_lines(result: PlanResult) -> list[str]:
+    """A line per obstacle (then the self pairs): closest link, smallest clearance, when."""
+    from planner.geometry.motion import motion_clearance
+
+    summary = motion_clearance(result.problem, result.trajectory)
+    if summary is None:
+        return []
+    out = ["", f"clearance (margin {summary.margin:g} m, smallest over the motion):"]
+    for a in summary.approaches:
+        link = a.pair.split(" vs ")[0] if a.obstacle != "self" else a.pair
+        out.append(f"  {a.obstacle}: {link}, {a.clearance * 1000:.2f} mm at {a.time:.4g} s")
+    return out
 
 
 def baseline_line(baseline: dict[str, Any]) -> str:
@@ -151,7 +166,11 @@ def write_figure(result: PlanResult, path: str | Path, *, per_interval: int = 10
     bounds = {"position": (limits.lower, limits.upper), "velocity": limits.velocity,
               "acceleration": limits.acceleration, "effort": limits.effort}
     n = robot.n
-    fig = Figure(figsize=(2.8 * n, 8.5), dpi=100)
+    from planner.geometry.motion import motion_clearance
+
+    clearance = motion_clearance(result.problem, traj)
+    extra = 0.0 if clearance is None else 2.2
+    fig = Figure(figsize=(2.8 * n, 8.5 + extra), dpi=100)
     FigureCanvasAgg(fig)
     axes = fig.subplots(len(ROWS), n, sharex=True, squeeze=False)
     for r, (kind, key, unit_rev, unit_pri) in enumerate(ROWS):
@@ -170,7 +189,17 @@ def write_figure(result: PlanResult, path: str | Path, *, per_interval: int = 10
             if r == len(ROWS) - 1:
                 ax.set_xlabel("t [s]")
             ax.tick_params(labelsize=7)
-    fig.subplots_adjust(left=0.06, right=0.99, bottom=0.06, top=0.92, wspace=0.35, hspace=0.12)
+    bottom = 0.06 if clearance is None else 0.3
+    fig.subplots_adjust(left=0.06, right=0.99, bottom=bottom, top=0.92, wspace=0.35,
+                        hspace=0.12)
+    if clearance is not None:
+        ax = fig.add_axes((0.06, 0.05, 0.93, 0.17))
+        ax.plot(clearance.times, 1000 * clearance.minimum, color="C2", lw=1.4)
+        ax.axhline(1000 * clearance.margin, color="C3", ls="--", lw=1.0)
+        ax.set_ylabel("min clearance [mm]", fontsize=8)
+        ax.set_xlabel("t [s]")
+        ax.grid(True, alpha=0.3)
+        ax.tick_params(labelsize=7)
     fig.suptitle(f"{result.problem.name}: {result.problem.objective.kind}, duration "
                  f"{traj.duration:.4g} s (dashed: limits)")
     use_drawable_fonts(fig)
