@@ -34,8 +34,8 @@ from planner.check import MARGIN, PER_INTERVAL, Check, check_and_resolve, kind
 from planner.limits import Limits
 from planner.problem import Problem
 from planner.result import PlanResult, Status, verification_record
-from planner.retime.coefficients import PathCoefficients, build_rows, compute_coefficients
 from planner.retime.clearance import path_clearance_failure
+from planner.retime.coefficients import PathCoefficients, build_rows, compute_coefficients
 from planner.retime.diagnose import end_speed_failure, explain
 from planner.retime.path import JointPath, make_gridpoints, position_range_failure
 from planner.retime.profile import Profile, compose_trajectory, run_toppra
