@@ -1,0 +1,205 @@
+"""Obstacle avoidance end to end, against independent references.
+
+- planned trajectories' clearance recomputed at 1 kHz: link capsules placed by a numpy
+  product of the DH matrices written here, distances by coal (boxes, spheres, capsules)
+  or the closed form of a segment above a plane (half-spaces);
+- every shipped scenario with obstacles needs them: its obstacle-free plan collides;
+- constraints at the collocation points alone let a link cut through a thin obstacle
+  between points on a coarse mesh; the planner with its bound between points does not;
+- the retiming refuses a colliding path; a start in collision is an input error.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import coal
+import numpy as np
+import pytest
+
+import planner
+from planner.errors import InputError
+from planner.geometry import Capsule, HalfSpace, Sphere, model_link_shapes
+from planner.io import load_scenario
+from planner.problem import Problem
+from planner.result import Status
+from tests.geometry_reference import coal_geometry
+
+ROOT = Path(__file__).resolve().parents[1]
+AVOIDING = ["fixture", "puma_wall"]  # shipped scenarios that need avoidance
+INTERVALS = 24
+_PLANS: dict = {}
+
+
+def dh_frames(model, q: np.ndarray) -> list[np.ndarray]:
+    """base_T_i for i = 0..n, from the DH table (independent of planner.dynamics)."""
+    frames = [np.eye(4)]
+    for j, joint in enumerate(model.joints):
+        theta = joint.theta + (q[j] if joint.is_revolute else 0.0)
+        d = joint.d + (0.0 if joint.is_revolute else q[j])
+        ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(joint.alpha), np.sin(joint.alpha)
+        A = np.array([[ct, -st * ca, st * sa, joint.a * ct],
+                      [st, ct * ca, -ct * sa, joint.a * st],
+                      [0.0, sa, ca, d], [0.0, 0.0, 0.0, 1.0]])
+        frames.append(frames[-1] @ A)
+    return frames
+
+
+def link_capsules(model, shapes, q) -> list[tuple[Capsule, int]]:
+    """Each moving link shape as a base-frame Capsule, with its link index."""
+    frames = dh_frames(model, q)
+    out = []
+    for s in shapes:
+        ends = []
+        for p, slide in ((s.a, s.a_slide), (s.b, s.b_slide)):
+            p = np.array(p, float)
+            if slide is not None:
+                p = p + q[slide.joint] * np.asarray(slide.direction, float)
+            ends.append((frames[s.frame] @ np.append(p, 1.0))[:3])
+        out.append((Capsule(ends[0], ends[1], s.radius), s.link))
+    return out
+
+
+def reference_distance(capsule: Capsule, obstacle) -> float:
+    if isinstance(obstacle, HalfSpace):
+        n, p = np.asarray(obstacle.normal), np.asarray(obstacle.point)
+        return min(n @ (np.asarray(capsule.a) - p), n @ (np.asarray(capsule.b) - p)) \
+            - capsule.radius
+    g1, t1 = coal_geometry(capsule)
+    g2, t2 = coal_geometry(obstacle)
+    req, res = coal.DistanceRequest(), coal.DistanceResult()
+    req.enable_signed_distance = True
+    coal.distance(g1, t1, g2, t2, req, res)
+    return float(res.min_distance)
+
+
+def obstacle_clearance_1khz(problem: Problem, traj) -> float:
+    """The smallest link-obstacle clearance of ``traj`` sampled every millisecond."""
+    model = problem.robot.model
+    shapes = [s for s in model_link_shapes(model) if s.link > 0]  # the post never moves
+    t = np.append(np.arange(0.0, traj.duration, 1e-3), traj.duration)
+    Q = traj.q_poly(t)
+    best = np.inf
+    for q in Q:
+        for capsule, _ in link_capsules(model, shapes, q):
+            for ob in problem.obstacles:
+                best = min(best, reference_distance(capsule, ob))
+    return best
+
+
+def scenario(name: str, **changes) -> Problem:
+    p = load_scenario(ROOT / "scenarios" / f"{name}.yaml")
+    options = dataclasses.replace(p.collocation, intervals=INTERVALS)
+    return dataclasses.replace(p, collocation=options, **changes)
+
+
+def plan_once(name: str, free: bool = False):
+    key = (name, free)
+    if key not in _PLANS:
+        p = scenario(name)
+        if free:
+            p = dataclasses.replace(p, obstacles=())
+        _PLANS[key] = (p, planner.plan(p))
+    return _PLANS[key]
+
+
+@pytest.mark.parametrize("name", AVOIDING)
+def test_planned_clearance_holds_at_1khz_against_coal(name):
+    problem, result = plan_once(name)
+    assert result.success, result.message
+    c = obstacle_clearance_1khz(problem, result.trajectory)
+    assert c >= problem.clearance - 1e-4, c
+    assert result.verification["worst_usage"]["clearance"] <= 1.001
+
+
+@pytest.mark.parametrize("name", AVOIDING)
+def test_the_obstacle_free_plan_collides(name):
+    problem, _ = plan_once(name)
+    free_problem, free = plan_once(name, free=True)
+    assert free.success, free.message
+    assert obstacle_clearance_1khz(problem, free.trajectory) < 0.0
+
+
+PIN_INTERVALS = 8  # a coarse mesh: the links move about 0.1 m between points
+
+
+def _pin_problem(between: bool) -> Problem:
+    """A thin obstacle (a 1 cm pin) in the way of link 2 on the reference motion."""
+    p = load_scenario(ROOT / "scenarios" / "reference.yaml")
+    options = dataclasses.replace(p.collocation, intervals=PIN_INTERVALS,
+                                  clearance_between_points=between)
+    return dataclasses.replace(p, collocation=options,
+                               obstacles=(Sphere((0.42, 0.25, 0.4), 0.01, name="pin"),))
+
+
+def test_constraints_at_the_points_alone_cut_through_a_thin_obstacle():
+    """With the bound between points off (and no check), the solution keeps the margin
+    at every collocation point while a link passes through the pin between two of them;
+    the planner, with its bound between points, keeps the margin everywhere."""
+    from planner.collocation.method import CollocationSolve
+    from planner.collocation.solution import to_trajectory
+    from planner.geometry import problem_clearances
+
+    points_only = _pin_problem(between=False)
+    solve = CollocationSolve(points_only)  # the straight guess, through the pin
+    solve.build()
+    att = solve.attempt()
+    assert att.success, att.status
+    clear = problem_clearances(points_only)
+    points = np.vstack([att.solution.q, att.solution.q_mid])
+    assert clear.batch(points).min() >= points_only.clearance - 1e-6
+    traj = to_trajectory(points_only.robot, solve.built.kernels.scheme, att.solution)
+    assert obstacle_clearance_1khz(points_only, traj) < 0.0  # through the pin
+
+    guarded = _pin_problem(between=True)
+    result = planner.plan(guarded)
+    assert result.success, result.message
+    assert obstacle_clearance_1khz(guarded, result.trajectory) >= guarded.clearance - 1e-4
+
+
+def test_retime_refuses_a_colliding_path():
+    p = load_scenario(ROOT / "scenarios" / "retime.yaml")
+    ball = Sphere(np.array(p.robot.fk(0.5 * (p.start.positions + p.goal.positions))[:3, 3]),
+                  0.05, name="ball")
+    result = planner.plan(dataclasses.replace(p, obstacles=(ball,), path=()))
+    assert not result.success and result.status == Status.INFEASIBLE
+    assert "the path collides" in result.message and "obstacle 'ball'" in result.message
+    assert "s = " in result.message and "joint positions" in result.message
+
+
+def test_a_start_in_collision_is_an_input_error(tmp_path):
+    body = (f"robot: {ROOT / 'models' / 'chula2.yaml'}\n"
+            "start: {positions: [0, 0, 0, 0, 0]}\n"
+            "goal: {positions: [1.5, -1.0, -0.15, 1.0, 0.5]}\n"
+            "obstacles:\n  - {center: [0.55, 0.0, 0.4], radius: 0.05, name: ball}\n")
+    path = tmp_path / "s.yaml"
+    path.write_text(body)
+    with pytest.raises(InputError) as info:
+        load_scenario(path)
+    msg = info.value.message
+    assert "s.yaml:2:" in msg and "start.positions" in msg
+    assert "in collision" in msg and "obstacle 'ball'" in msg and "link" in msg
+
+
+def test_model_file_collision_shapes_and_pairs(tmp_path):
+    text = (ROOT / "models" / "chula2.yaml").read_text()
+    text = text.replace("joints:\n", "collision: {radius: 0.05, base_radius: 0.08, "
+                        "allowed_pairs: [[1, 3]]}\njoints:\n", 1)
+    text = text.replace("    link: {mass: 0.4,", "    collision: {shapes: [{center: [0, 0, 0], "
+                        "radius: 0.06, name: gripper}]}\n    link: {mass: 0.4,", 1)
+    path = tmp_path / "m.yaml"
+    path.write_text(text)
+    from planner.io.model_file import load_model
+
+    model = load_model(path)
+    shapes = model_link_shapes(model)
+    by_name = {s.name: s for s in shapes}
+    assert by_name["link 0 post"].radius == 0.08 and by_name["link 1 a"].radius == 0.05
+    assert "gripper" in by_name and by_name["gripper"].link == 5
+    assert "link 5 a" not in by_name  # replaced by the given shape
+    assert model.collision.allowed_pairs == ((1, 3),)
+    bad = text.replace("allowed_pairs: [[1, 3]]", "allowed_pairs: [[1, 9]]")
+    path.write_text(bad)
+    with pytest.raises(InputError, match="allowed_pairs"):
+        load_model(path)
