@@ -121,7 +121,7 @@ def test_the_obstacle_free_plan_collides(name):
     assert obstacle_clearance_1khz(problem, free.trajectory) < 0.0
 
 
-PIN_INTERVALS = 8  # a coarse mesh: the links move about 0.1 m between points
+PIN_INTERVALS = 10  # a coarse mesh: the links move about 0.1 m between points
 
 
 def _pin_problem(between: bool) -> Problem:

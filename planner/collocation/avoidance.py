@@ -33,6 +33,7 @@ SEEDS = 3  # path searches (ways around the obstacles) tried at most
 DISTINCT = 0.15  # scaled distance above which two paths count as different ways
 GUESS_SAMPLES = 200  # samples of the default guess checked for clearance
 MAX_ITERATIONS = 3000  # RRT-Connect iterations per search
+ALTERNATIVE_ITERATIONS = 400  # IPOPT iterations allowed to a further way once one solved
 
 
 def guess_is_free(problem: Problem, motion: Motion) -> bool:
@@ -122,6 +123,16 @@ def avoidance_guesses(problem: Problem) -> tuple[list[Motion], str]:
     return motions, ""
 
 
+def _capped(progress, iterations: int):
+    """A progress callable that stops IPOPT after ``iterations`` iterations (a further
+    way around that converges slowly is not worth the wait once one plan exists)."""
+    def watch(info: dict):
+        if progress is not None:
+            progress(info)
+        return info["iteration"] >= iterations
+    return watch
+
+
 def _blocked_message(problem, clear, q0, q1, phase: int, search: str) -> str:
     """Which obstacle blocks which link: the entry that is smallest along the straight
     line of the phase, and what the search said."""
@@ -147,7 +158,8 @@ def solve_avoiding(problem: Problem, *,
                           notes=["no collision-free initial path"])
     best, tried = None, []
     for motion in motions:
-        result = CollocationSolve(problem, progress=progress, motion=motion).run()
+        watch = progress if best is None else _capped(progress, ALTERNATIVE_ITERATIONS)
+        result = CollocationSolve(problem, progress=watch, motion=motion).run()
         tried.append(result)
         if result.success and (best is None or result.objective < best.objective):
             best = result

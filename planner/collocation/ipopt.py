@@ -137,7 +137,7 @@ class IterationCallback(ca.Callback):
         _, grad = self.grad_f(x, self.p)
         _, J = self.jac_g(x, self.p)
         lag = np.array(grad).ravel() + np.array(J.T @ arg[4]).ravel() + np.array(arg[3]).ravel()
-        self.target({
+        stop = self.target({
             "iteration": self.count,
             "objective": float(arg[1]) / self.objective_scale,
             "inf_pr": float(viol),
@@ -145,7 +145,7 @@ class IterationCallback(ca.Callback):
             "elapsed": time.perf_counter() - self.started,
         })
         self.count += 1
-        return [0]
+        return [1 if stop is True else 0]  # a progress callable returning True stops IPOPT
 
 
 def solver_for(built: BuiltNLP, warm: bool) -> tuple[ca.Function, IterationCallback, Path]:
