@@ -169,6 +169,10 @@ def build_animation(robot: Robot, motion: Trajectory | Samples, problem: Problem
     sizes = SceneSizes.from_model(robot.model)
 
     commands = look_commands() + robot_commands(robot.model, sizes)
+    if problem is not None and problem.obstacles:  # the shapes the planner kept clear
+        from planner.viz.shapes import link_shape_commands
+
+        commands += link_shape_commands(robot.model)
     points = [np.zeros((1, 3)), frames[:, :, :3, 3].reshape(-1, 3), tool]
     if problem is not None:
         commands += problem_commands(robot, problem, sizes)

@@ -65,4 +65,36 @@ def obstacle_commands(path: Path, obstacle, material) -> list:
     return placed(path, g.Box([PLATE[0], PLATE[1], PLATE[0]]), material, T)
 
 
-__all__ = ["capsule_commands", "obstacle_commands"]
+
+
+
+COLLISION_OPACITY = 0.18
+
+
+def link_shape_commands(model) -> list:
+    """The model's collision shapes (as the planner uses them), each under the path of
+    the frame it is given in, so the animation moves them with the arm. A shape whose
+    end slides with a prismatic joint (a quill) is drawn as its two end spheres: the
+    fixed one in its frame, the sliding one at the origin of the frame the joint moves
+    (where the default quill ends); the capsule between them changes length with q."""
+    from planner.geometry import model_link_shapes
+    from planner.viz.scene import COLORS, frame_path
+
+    material = g.MeshPhongMaterial(color=COLORS["obstacle"], opacity=COLLISION_OPACITY,
+                                   transparent=True)
+    out = []
+    for k, s in enumerate(model_link_shapes(model)):
+        name = f"collision_{k}"
+        if s.a_slide is None and s.b_slide is None:
+            out += capsule_commands(frame_path(s.frame).append(name), s.a, s.b, s.radius,
+                                    material)
+            continue
+        fixed, slide = (s.a, s.b_slide) if s.b_slide is not None else (s.b, s.a_slide)
+        T = np.eye(4)
+        T[:3, 3] = fixed
+        out += placed(frame_path(s.frame).append(name).append("fixed_end"),
+                      g.Sphere(s.radius), material, T)
+        out += placed(frame_path(slide.joint + 1).append(name).append("sliding_end"),
+                      g.Sphere(s.radius), material, np.eye(4))
+    return out
+__all__ = ["capsule_commands", "link_shape_commands", "obstacle_commands"]
