@@ -203,3 +203,33 @@ def test_model_file_collision_shapes_and_pairs(tmp_path):
     path.write_text(bad)
     with pytest.raises(InputError, match="allowed_pairs"):
         load_model(path)
+
+
+def test_files_report_and_animation_carry_the_clearance(tmp_path):
+    import json
+
+    from meshcat.commands import SetObject
+
+    from planner.export import write_outputs
+    from planner.viz.animation import build_animation
+
+    problem, result = plan_once("fixture")
+    write_outputs(result, tmp_path, animation=False)
+    meta = json.loads((tmp_path / "trajectory.json").read_text())["meta"]
+    clearance = meta["clearance"]
+    assert clearance["margin"] == problem.clearance
+    assert clearance["minimum"] >= problem.clearance - 1e-4
+    (line,) = [c for c in clearance["closest"] if c["obstacle"] == "obstacle 'fixture'"]
+    # the closest approach agrees with coal at that instant (within the smoothing gap)
+    q = result.trajectory.q_poly(line["time"])
+    shapes = [s for s in model_link_shapes(problem.robot.model) if s.link > 0]
+    ref = min(reference_distance(c, problem.obstacles[0])
+              for c, _ in link_capsules(problem.robot.model, shapes, q))
+    assert ref - 4e-4 <= line["clearance"] <= ref + 1e-9
+    assert meta["obstacles"][0]["name"] == "fixture" and "size" in meta["obstacles"][0]
+    text = (tmp_path / "report.txt").read_text()
+    assert "obstacle 'fixture': link" in text and " mm at " in text
+    scene = build_animation(problem.robot, result.trajectory, problem)
+    paths = [c.path.lower() for c in scene.commands if isinstance(c, SetObject)]
+    assert any("obstacle_1" in p for p in paths)
+    assert sum("collision_" in p for p in paths) >= len(model_link_shapes(problem.robot.model))
