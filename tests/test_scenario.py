@@ -84,7 +84,7 @@ obstacles: [{center: [0.4, 0, 0.05], radius: 0.05}]
     assert isinstance(p.goal, ToolTarget) and p.goal.axis is None
     assert p.robot.model.payload.mass == 0.5
     np.testing.assert_array_equal(p.robot.model.payload.position, [0.03, 0, 0])
-    center, radius = p.obstacles[0].center, p.obstacles[0].radius  # a Sphere now
+    center, radius = p.obstacles[0]
     np.testing.assert_array_equal(center, [0.4, 0, 0.05])
     assert radius == 0.05
 

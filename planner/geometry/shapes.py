@@ -76,6 +76,11 @@ class Sphere:
         _set(self, center=_vec3(self.center, "center", what),
              radius=_positive(self.radius, "radius", what))
 
+    def __iter__(self):
+        """``center, radius = sphere``: unpacks like the ``(center, radius)`` pairs that
+        scenarios' spheres used to be (center as a (3,) array)."""
+        return iter((np.array(self.center), self.radius))
+
 
 @dataclass(frozen=True)
 class Capsule:
