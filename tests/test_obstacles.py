@@ -233,3 +233,19 @@ def test_files_report_and_animation_carry_the_clearance(tmp_path):
     paths = [c.path.lower() for c in scene.commands if isinstance(c, SetObject)]
     assert any("obstacle_1" in p for p in paths)
     assert sum("collision_" in p for p in paths) >= len(model_link_shapes(problem.robot.model))
+
+
+def test_no_collision_free_path_found_is_exit_3_naming_the_blocking_pair(monkeypatch, tmp_path):
+    """With a search budget too small to find a way around, the plan fails as infeasible
+    and says which link the obstacle blocks; the CLI exits 3."""
+    from planner.cli import main
+    from planner.collocation import avoidance
+
+    monkeypatch.setattr(avoidance, "MAX_ITERATIONS", 1)
+    result = planner.plan(scenario("pillar"))
+    assert not result.success and result.status == Status.INFEASIBLE
+    assert "no collision-free path found to the goal" in result.message
+    assert "vs obstacle 'pillar' blocks the way" in result.message
+    assert main(["plan", str(ROOT / "scenarios" / "pillar.yaml"), "--out",
+                 str(tmp_path / "out"), "--quiet"]) == 3
+    assert not (tmp_path / "out" / "trajectory.csv").exists()
