@@ -27,7 +27,7 @@ from planner.result import Status
 from tests.geometry_reference import coal_geometry
 
 ROOT = Path(__file__).resolve().parents[1]
-AVOIDING = ["fixture", "puma_wall"]  # shipped scenarios that need avoidance
+AVOIDING = ["fixture", "pillar", "puma_wall"]  # shipped scenarios that need avoidance
 INTERVALS = 24
 _PLANS: dict = {}
 
