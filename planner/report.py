@@ -60,6 +60,7 @@ def summary_text(result: PlanResult, usage: LimitUsage | None = None, *,
     if result.trajectory is not None and p.limits.has_rates:
         lines.append("")
         lines.extend(rate_table(result))
+    lines += clearance_lines(result)
     if result.verification:
         lines.append("")
         lines.extend(certificate_lines(result.verification))
@@ -147,6 +148,20 @@ def rate_table(result: PlanResult) -> list[str]:
     return [f"jerk and effort-rate usage ({units}; fraction of the limit, "
             f"{check.per_interval + 1} samples per interval):",
             *("  " + line for line in format_table(header, rows, align))]
+
+
+def clearance_lines(result: PlanResult) -> list[str]:
+    """A line per obstacle (then the self pairs): closest link, smallest clearance, when."""
+    from planner.geometry.motion import motion_clearance
+
+    summary = motion_clearance(result.problem, result.trajectory)
+    if summary is None:
+        return []
+    out = ["", f"clearance (margin {summary.margin:g} m, smallest over the motion):"]
+    for a in summary.approaches:
+        link = a.pair.split(" vs ")[0] if a.obstacle != "self" else a.pair
+        out.append(f"  {a.obstacle}: {link}, {a.clearance * 1000:.2f} mm at {a.time:.4g} s")
+    return out
 
 
 def baseline_line(baseline: dict[str, Any]) -> str:
@@ -256,10 +271,14 @@ def write_figure(result: PlanResult, path: str | Path, *, per_interval: int = 10
         values["qddd"] = np.asarray(traj.qdd_poly.derivative()(s.t), float).reshape(s.q.shape)
         bounds["jerk"] = limits.jerk if limits.jerk is not None else np.full(robot.n, np.inf)
         rows = (*ROWS, JERK_ROW)
-    fig = Figure(figsize=(9.0, 8.0 * len(rows) / len(ROWS)), dpi=90)
+    from planner.geometry.motion import motion_clearance
+
+    clearance = motion_clearance(result.problem, traj)  # None without obstacles
+    panels = len(rows) + (clearance is not None)
+    fig = Figure(figsize=(9.0, 8.0 * panels / len(ROWS)), dpi=90)
     FigureCanvasAgg(fig)
-    axes = fig.subplots(len(rows), 1, sharex=True, squeeze=False)[:, 0]
-    for ax, (kind, key, _, _) in zip(axes, rows, strict=True):
+    axes = fig.subplots(panels, 1, sharex=True, squeeze=False)[:, 0]
+    for ax, (kind, key, _, _) in zip(axes, rows, strict=False):
         for j, name in enumerate(robot.joint_names):
             fraction, limited = _fraction(values[key][:, j], *_bounds(bounds[kind], j))
             ax.plot(s.t, fraction, lw=1.3, color=f"C{j % 10}",
@@ -268,6 +287,12 @@ def write_figure(result: PlanResult, path: str | Path, *, per_interval: int = 10
             ax.axhline(b, color="0.3", ls="--", lw=0.9)
         ax.set_ylim(-1.15, 1.15)
         ax.set_ylabel(f"{kind}\n[fraction of limit]", fontsize=8)
+        ax.tick_params(labelsize=7)
+    if clearance is not None:  # the smallest clearance over every pair, against the margin
+        ax = axes[-1]
+        ax.plot(clearance.times, 1000 * clearance.minimum, color="C2", lw=1.4)
+        ax.axhline(1000 * clearance.margin, color="C3", ls="--", lw=1.0)
+        ax.set_ylabel("min clearance\n[mm]", fontsize=8)
         ax.tick_params(labelsize=7)
     axes[-1].set_xlabel("t [s]")
     fig.legend(*axes[0].get_legend_handles_labels(), loc="upper center", ncol=robot.n,

@@ -89,6 +89,8 @@ def supported(problem: Problem) -> None:
         why = "fatrop does not support via points (use solver ipopt)"
     elif not isinstance(problem.goal, JointTarget):
         why = "fatrop supports joint-space goals only, not tool targets (use solver ipopt)"
+    elif problem.obstacles:
+        why = "fatrop does not support obstacles (use solver ipopt)"
     if why:
         raise InputError(why, file=file, key="collocation.solver")
 

@@ -40,6 +40,7 @@ from planner.collocation.diagnose import OUT_OF_REACH, failure_message
 from planner.collocation.guess import Motion, default_guess, initial_point, trajectory_guess
 from planner.collocation.ipopt import SUCCESS, run, solver_for, status_of
 from planner.collocation.nlp import BuiltNLP, build_nlp, is_built, structure_of
+from planner.collocation.nlp.clearance import tighten_clearance
 from planner.collocation.settings import setting
 from planner.collocation.solution import Solution, pack, to_trajectory, unpack
 from planner.collocation.validate import validate
@@ -97,13 +98,15 @@ class CollocationSolve:
 
     def __init__(self, problem: Problem, *, guess: Trajectory | None = None,
                  progress: Callable[[dict], None] | None = None,
-                 mesh: Mesh | None = None, guess_phases: np.ndarray | None = None) -> None:
+                 mesh: Mesh | None = None, guess_phases: np.ndarray | None = None,
+                 motion: Motion | None = None) -> None:
         validate(problem)
         self.mesh = mesh
         self.guess_phases = guess_phases
         self.problem = problem
         self.limits: Limits = problem.limits
         self.guess = guess
+        self.motion = motion  # a ready guessed motion (the avoidance guess), else None
         self.progress = progress
         self.built: BuiltNLP | None = None
         self.factors: PointFactors | None = None
@@ -144,7 +147,9 @@ class CollocationSolve:
         scales = built.kernels.scales
         previous = self.attempts[-1] if self.attempts else None
         if previous is None:
-            if self.guess is not None and self.guess_phases is not None:
+            if self.motion is not None:
+                motion = self.motion
+            elif self.guess is not None and self.guess_phases is not None:
                 motion = resampled_guess(self.guess, self.guess_phases)
             elif self.guess is not None:
                 motion = trajectory_guess(self.problem, self.guess)
@@ -197,7 +202,10 @@ class CollocationSolve:
         """Lower the bounds at the collocation points of every interval where ``check``
         found an excess (see :meth:`PointFactors.tighten`)."""
         count = self.factors.tighten(check, self.built.layout.midpoints, MARGIN)
-        return f"{count} interval bounds" if count else ""
+        raised = tighten_clearance(self.factors.clearance, check, self.problem.clearance)
+        words = [f"{count} interval bounds"] if count else []
+        words += [f"the clearance margin on {raised} intervals"] if raised else []
+        return ", ".join(words)
 
     def resolve(self) -> bool:
         """Solve again (warm) under the tightened bounds; whether that solve succeeded."""
@@ -514,4 +522,8 @@ def solve(problem: Problem, *, guess: Trajectory | None = None,
         from planner.collocation.fatrop import FatropSolve
 
         return FatropSolve(problem, guess=guess, progress=progress).run()
+    if problem.obstacles and guess is None:
+        from planner.collocation.avoidance import solve_avoiding
+
+        return solve_avoiding(problem, progress=progress)
     return CollocationSolve(problem, guess=guess, progress=progress).run()
