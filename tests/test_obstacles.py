@@ -27,7 +27,9 @@ from planner.result import Status
 from tests.geometry_reference import coal_geometry
 
 ROOT = Path(__file__).resolve().parents[1]
-AVOIDING = ["fixture", "pillar", "puma_wall"]  # shipped scenarios that need avoidance
+AVOIDING = ["fixture", "puma_wall"]  # shipped scenarios that need avoidance
+# the pillar (benchmarks/scenarios/pillar.yaml) is planned in benchmarks only: minutes
+PILLAR = ROOT / "benchmarks" / "scenarios" / "pillar.yaml"
 INTERVALS = 24
 _PLANS: dict = {}
 
@@ -242,10 +244,10 @@ def test_no_collision_free_path_found_is_exit_3_naming_the_blocking_pair(monkeyp
     from planner.collocation import avoidance
 
     monkeypatch.setattr(avoidance, "MAX_ITERATIONS", 1)
-    result = planner.plan(scenario("pillar"))
+    result = planner.plan(planner.load_scenario(PILLAR))
     assert not result.success and result.status == Status.INFEASIBLE
     assert "no collision-free path found to the goal" in result.message
     assert "vs obstacle 'pillar' blocks the way" in result.message
-    assert main(["plan", str(ROOT / "scenarios" / "pillar.yaml"), "--out",
+    assert main(["plan", str(PILLAR), "--out",
                  str(tmp_path / "out"), "--quiet"]) == 3
     assert not (tmp_path / "out" / "trajectory.csv").exists()

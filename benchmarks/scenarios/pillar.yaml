@@ -2,7 +2,7 @@
 # goal of the reference motion: the straight-through optimum would sweep link 2 and the
 # wrist through it, so the arm passes it on one side.
 name: pillar
-robot: ../models/chula2.yaml
+robot: ../../models/chula2.yaml
 objective: minimum_time
 start: {positions: [0, 0, 0, 0, 0]}
 goal: {positions: [1.5, -1.0, -0.15, 1.0, 0.5]}
