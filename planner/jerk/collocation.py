@@ -55,7 +55,7 @@ from scipy.interpolate import PPoly
 
 from planner.dynamics import tool_transform_expr
 from planner.errors import InputError, NoSolutionError
-from planner.jerk.margins import initial_factors, tighten
+from planner.jerk.margins import initial_factors, positive_bounds, tighten
 from planner.jerk.usage import JerkUsage, dense_jerk_samples, effort_rate_expr, jerk_usage
 from planner.limits import Limits
 from planner.profiles.seven_segment import seven_segment
@@ -103,13 +103,6 @@ class JerkPlanStats:
     objective: float | None = None
     target_times: tuple[float, ...] = ()
 
-
-def _positive(name: str, value, n: int) -> np.ndarray:
-    arr = np.broadcast_to(np.asarray(value, float), (n,)).copy()
-    if np.any(np.isnan(arr)) or np.any(arr <= 0):
-        raise InputError(f"must be {n} bounds > 0 (inf for none), got {arr.tolist()}",
-                         key=f"limits.{name}")
-    return arr
 
 
 def seven_segment_guess(q_start: np.ndarray, q_goal: np.ndarray, velocity, acceleration,
@@ -385,13 +378,14 @@ def plan_jerk(robot: Robot, q_start, q_goal, lower, upper, velocity, acceleratio
             raise InputError(f"must be {n} finite positions", key=f"{name}.positions")
         ends.append(qe)
     limits = Limits(np.asarray(lower, float), np.asarray(upper, float),
-                    _positive("velocity", velocity, n),
-                    _positive("acceleration", acceleration, n), _positive("effort", effort, n))
-    J = _positive("jerk", jerk, n)
+                    positive_bounds("velocity", velocity, n),
+                    positive_bounds("acceleration", acceleration, n),
+                    positive_bounds("effort", effort, n))
+    J = positive_bounds("jerk", jerk, n)
     if not np.all(np.isfinite(J)):
         raise InputError("must be finite for every joint (the jerk is the control)",
                          key="limits.jerk")
-    rate = None if effort_rate is None else _positive("effort_rate", effort_rate, n)
+    rate = None if effort_rate is None else positive_bounds("effort_rate", effort_rate, n)
     for name, qe in zip(("start", "goal"), ends, strict=True):
         if not np.all(limits.contains(qe)):
             raise InputError("outside the joint range", key=f"{name}.positions")

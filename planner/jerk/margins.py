@@ -1,12 +1,30 @@
-"""Tightening the limits of a re-solve by what the dense check found in excess (shared by
-the jerk-limited retiming and collocation)."""
+"""The bounds of the jerk-limited planners, and tightening them for a re-solve by what the
+dense check found in excess (shared by the jerk-limited retiming and collocation)."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from planner.errors import InputError
+
 MARGIN = 1e-6  # every solve's bounds are this fraction inside the true ones
 MARGIN_STEP = 1e-3  # extra tightening per round, as a fraction
+
+
+def positive_bounds(name: str, value, n: int, allow_none: bool = False) -> np.ndarray | None:
+    """``value`` (a number or n of them) as bounds of shape (n,), each > 0 (``inf``: none);
+    None stays None when ``allow_none``.
+
+    Raises:
+        InputError: at key ``limits.<name>`` for a NaN or a bound that is not positive.
+    """
+    if value is None and allow_none:
+        return None
+    arr = np.broadcast_to(np.asarray(value, float), (n,)).copy()
+    if np.any(np.isnan(arr)) or np.any(arr <= 0):
+        raise InputError(f"must be {n} bounds > 0 (inf for none), got {arr.tolist()}",
+                         key=f"limits.{name}")
+    return arr
 
 
 def initial_factors(kinds, n: int) -> dict[str, np.ndarray]:

@@ -41,7 +41,7 @@ import numpy as np
 
 from planner.errors import InputError, NoSolutionError
 from planner.jerk.compose import compose
-from planner.jerk.margins import MARGIN, initial_factors, tighten
+from planner.jerk.margins import MARGIN, initial_factors, positive_bounds, tighten
 from planner.jerk.path_expr import path_derivatives_expr
 from planner.jerk.usage import JerkUsage, dense_jerk_samples, effort_rate_expr, jerk_usage
 from planner.limits import Limits
@@ -93,15 +93,6 @@ class JerkRetimeStats:
     solve_time: float
     notes: list[str] = field(default_factory=list)
 
-
-def _bounds(name: str, value, n: int, allow_none: bool = False) -> np.ndarray | None:
-    if value is None and allow_none:
-        return None
-    arr = np.broadcast_to(np.asarray(value, float), (n,)).copy()
-    if np.any(np.isnan(arr)) or np.any(arr <= 0):
-        raise InputError(f"must be {n} bounds > 0 (inf for none), got {arr.tolist()}",
-                         key=f"limits.{name}")
-    return arr
 
 
 def toppra_seed(robot: Robot, path: JointPath, limits: Limits, gridpoints: int | None):
@@ -279,11 +270,12 @@ def retime_jerk(robot: Robot, path: JointPath, lower, upper, velocity, accelerat
     if int(checks) != checks or checks < 0:
         raise InputError(f"must be an integer >= 0, got {checks}", key="checks")
     limits = Limits(np.asarray(lower, float), np.asarray(upper, float),
-                    _bounds("velocity", velocity, n), _bounds("acceleration", acceleration, n),
-                    _bounds("effort", effort, n))
+                    positive_bounds("velocity", velocity, n),
+                    positive_bounds("acceleration", acceleration, n),
+                    positive_bounds("effort", effort, n))
     bounds = {"velocity": limits.velocity, "acceleration": limits.acceleration,
-              "effort": limits.effort, "jerk": _bounds("jerk", jerk, n)}
-    rate = _bounds("effort_rate", effort_rate, n, allow_none=True)
+              "effort": limits.effort, "jerk": positive_bounds("jerk", jerk, n)}
+    rate = positive_bounds("effort_rate", effort_rate, n, allow_none=True)
     if rate is not None:
         bounds["effort_rate"] = rate
 
