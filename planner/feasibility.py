@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from planner.limits import Limits
-from planner.problem import MAX_ROWS, JointTarget, Problem, ToolTarget
+from planner.problem import MAX_ROWS, JointTarget, Problem, reached_at_rest
 from planner.robot import Robot
 
 MAX_DURATION = 3600.0  # [s], the longest plan (as scenario.MAX_DURATION)
@@ -141,15 +141,11 @@ def check_rows(problem: Problem) -> None:
                          file=problem.source or None, key="output.rate")
 
 
-def _at_rest(target) -> bool:
-    return isinstance(target, ToolTarget) or target.velocities is None or not np.any(
-        target.velocities)
-
 
 def gravity_failure(problem: Problem) -> str:
     """A sentence when a vertical prismatic joint cannot carry its load from rest to
     rest within its effort limit, else ''."""
-    if not (_at_rest(problem.start) and _at_rest(problem.goal)):
+    if not (reached_at_rest(problem.start) and reached_at_rest(problem.goal)):
         return ""
     if problem.method == "retime" and (problem.retime.start_speed or problem.retime.end_speed):
         return ""

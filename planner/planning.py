@@ -22,7 +22,7 @@ import numpy as np
 from planner import collocation
 from planner.collocation.diagnose import gravity_overloads
 from planner.errors import PlannerError
-from planner.problem import Objective, Problem, ToolTarget
+from planner.problem import Objective, Problem, ToolTarget, reached_at_rest
 from planner.result import PlanResult, Status
 
 BASELINE_METHOD = "toppra_straight_line"
@@ -132,7 +132,7 @@ def compute_baseline(result: PlanResult) -> dict[str, Any]:
     """
     problem = result.problem
     out: dict[str, Any] = {"method": BASELINE_METHOD, "duration": None, "ratio": None}
-    if not (_at_rest(problem.start) and _at_rest(problem.goal)):
+    if not (reached_at_rest(problem.start) and reached_at_rest(problem.goal)):
         out["error"] = "the start or goal is not at rest; the baseline runs from rest to rest"
         return out
     if problem.via:
@@ -161,10 +161,6 @@ def compute_baseline(result: PlanResult) -> dict[str, Any]:
     out["ratio"] = traj.duration / d if d > 0 else None
     return out
 
-
-def _at_rest(target) -> bool:
-    return isinstance(target, ToolTarget) or target.velocities is None or not np.any(
-        target.velocities)
 
 
 # -- quick necessary conditions -------------------------------------------------------

@@ -66,6 +66,13 @@ class ToolTarget:
 Target = JointTarget | ToolTarget
 
 
+def reached_at_rest(target: Target) -> bool:
+    """Whether a start or goal is at rest: a tool target always (it is reached at rest),
+    a joint target unless it gives a non-zero velocity."""
+    return isinstance(target, ToolTarget) or target.velocities is None \
+        or not np.any(target.velocities)
+
+
 @dataclass(frozen=True)
 class Objective:
     """Weights of ``time_weight * T + torque_weight * integral sum_i (tau_i/effort_i)^2 dt``.
