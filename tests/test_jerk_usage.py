@@ -33,7 +33,18 @@ def random_motion(n: int, seed: int):
     return deriv
 
 
+def pinocchio_effort_rate(pm, data, motion, t: np.ndarray, h: float = 1e-5) -> np.ndarray:
+    """d/dt of Pinocchio's rnea along ``motion`` at times ``t``, by central differences,
+    shape (len(t), n)."""
+    def tau(tt):
+        Q, QD, QDD = (motion(np.array([tt]), k)[0] for k in range(3))
+        return pin.rnea(pm, data, Q, QD, QDD)
+
+    return np.array([(tau(tk + h) - tau(tk - h)) / (2 * h) for tk in t])
+
+
 @pytest.mark.parametrize("name", ["chula2", "puma560"])
+
 def test_effort_rate_matches_pinocchio_finite_differences(robots, name):
     robot = robots[name]
     if any(j.coulomb or j.viscous for j in robot.model.joints):
@@ -44,13 +55,7 @@ def test_effort_rate_matches_pinocchio_finite_differences(robots, name):
     t = np.linspace(0.1, 0.9, 9)
     q, qd, qdd, qddd = (motion(t, k) for k in range(4))
     ours = effort_rate_batch(robot, q, qd, qdd, qddd)
-    h = 1e-5
-
-    def tau(tt):
-        Q, QD, QDD = (motion(np.array([tt]), k)[0] for k in range(3))
-        return pin.rnea(pm, data, Q, QD, QDD)
-
-    fd = np.array([(tau(tk + h) - tau(tk - h)) / (2 * h) for tk in t])
+    fd = pinocchio_effort_rate(pm, data, motion, t)
     scale = np.max(np.abs(fd), axis=0) + 1.0
     assert np.max(np.abs(ours - fd) / scale) <= 1e-6
     # the function is built once per robot
@@ -113,13 +118,7 @@ def test_effort_rate_with_friction_and_armature(chula2):
     q, qd, qdd, qddd = (motion(t, k) for k in range(4))
     assert np.all(np.abs(qd) > 1e-3)  # away from the Coulomb steps
     ours = effort_rate_batch(robot, q, qd, qdd, qddd)
-    h = 1e-5
-
-    def tau(tt):
-        Q, QD, QDD = (motion(np.array([tt]), k)[0] for k in range(3))
-        return pin.rnea(pm, data, Q, QD, QDD)
-
-    fd = np.array([(tau(tk + h) - tau(tk - h)) / (2 * h) for tk in t])
+    fd = pinocchio_effort_rate(pm, data, motion, t)
     fd += np.array([j.viscous for j in joints]) * qdd
     c, w = np.array([j.coulomb for j in joints]), np.array([j.coulomb_width for j in joints])
     fd += c / w * (1.0 - np.tanh(qd / w) ** 2) * qdd
