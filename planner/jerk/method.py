@@ -21,7 +21,7 @@ import numpy as np
 from planner.check import MARGIN, Check, check_and_resolve, kind
 from planner.errors import InputError, NoSolutionError
 from planner.problem import Problem, ToolTarget
-from planner.result import PlanResult, Status, verification_record
+from planner.result import PlanResult, Status, exported_position_usage, verification_record
 from planner.trajectory import Trajectory
 
 KINDS = ("velocity", "acceleration", "effort", "jerk", "effort_rate")  # bounds handed over
@@ -232,10 +232,15 @@ class JerkSolve:
         check, traj = refinement.check, self.trajectory
         notes += list(self.stats.notes) + refinement.notes
         objective = getattr(self.stats, "objective", None)
+        # positions are checked on the rows the files will hold too, with tolerance 0
+        exported = exported_position_usage(traj, p.limits.lower, p.limits.upper,
+                                           p.output_rate)
+        record = verification_record(check, refinement.resolves,
+                                     exported_position_usage=exported)
         common.update(trajectory=traj, objective=traj.duration if objective is None
                       else objective,
                       limit_usage=check.limit_usage(),
-                      verification=verification_record(check, refinement.resolves),
+                      verification=record,
                       notes=notes,
                       target_times=tuple(getattr(self.stats, "target_times", ())))
         if not refinement.passed:
@@ -243,6 +248,11 @@ class JerkSolve:
                               message=(f"the jerk-limited plan still exceeds a limit between "
                                        f"points ({check.describe()}); more intervals may "
                                        "help"), **common)
+        if not record["passed"]:
+            return PlanResult(success=False, status=Status.LIMITS_BETWEEN_POINTS,
+                              message=(f"a joint position leaves its range on the exported "
+                                       f"rows (worst usage {exported:.9f}, tolerance 0)"),
+                              **common)
         if p.duration is not None and traj.duration > p.duration:
             return PlanResult(success=False, status=Status.INFEASIBLE,
                               message=(f"the fastest jerk-limited motion takes "
