@@ -26,12 +26,7 @@ printout, one report per iteration, when the solve returns (not while it runs).
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
-import io
-import os
-import sys
-import tempfile
 import time
 from collections.abc import Callable
 
@@ -44,6 +39,7 @@ from planner.collocation import stage as st
 from planner.collocation.bounds import PointFactors
 from planner.collocation.diagnose import gravity_overloads
 from planner.collocation.guess import default_guess, trajectory_guess
+from planner.collocation.ipopt import native_output_captured
 from planner.collocation.method import (
     REFINABLE,
     Attempt,
@@ -168,40 +164,10 @@ def _solver(stage: st.StageNLP):
         opts = {"expand": True, "print_time": False, "error_on_fail": False,
                 "structure_detection": "auto", "equality": stage.equality,
                 "fatrop.tol": TOLERANCE, "fatrop.max_iter": MAX_ITERATIONS}
-        with _captured_stdout():  # FATROP may print on construction
+        with native_output_captured([]):  # FATROP may print on construction
             solver = ca.nlpsol("plc_fatrop", "fatrop", stage.nlp, opts)
         stage.solvers["fatrop"] = solver
     return solver
-
-
-def _flush_c_stdout() -> None:
-    import ctypes
-
-    with contextlib.suppress(Exception):
-        ctypes.CDLL(None).fflush(None)
-
-
-@contextlib.contextmanager
-def _captured_stdout():
-    """Capture what FATROP prints: the process's standard output (file descriptor 1,
-    redirected into a temporary file) and Python's ``sys.stdout`` (where CasADi's
-    Python module sends the output of its C++ side); yields a list that receives the
-    text on exit."""
-    out: list[str] = []
-    sys.stdout.flush()
-    saved = os.dup(1)
-    python_side = io.StringIO()
-    with tempfile.TemporaryFile(mode="w+b") as fh:
-        os.dup2(fh.fileno(), 1)
-        try:
-            with contextlib.redirect_stdout(python_side):
-                yield out
-        finally:
-            _flush_c_stdout()  # C++ output may go through C's buffered stdout
-            os.dup2(saved, 1)
-            os.close(saved)
-            fh.seek(0)
-            out.append(python_side.getvalue() + fh.read().decode("utf-8", errors="replace"))
 
 
 class FatropSolve(CollocationSolve):
@@ -318,12 +284,12 @@ class FatropSolve(CollocationSolve):
         num = self._numbers(scale, T_guess)
         solver = _solver(stage)
         t0 = time.perf_counter()
-        with _captured_stdout() as printed:
+        with native_output_captured([]) as printed:
             sol = solver(x0=np.clip(x0, num.lbx, num.ubx), p=num.p, lbx=num.lbx,
                          ubx=num.ubx, lbg=num.lbg, ubg=num.ubg)
         wall = time.perf_counter() - t0
         stats = dict(solver.stats())
-        log = printed[0] if printed else ""
+        log = "".join(printed)
         if self.progress is not None:  # after the solve (see the module's docstring)
             its = iterations_of(log)
             for i, it in enumerate(its):

@@ -77,6 +77,13 @@ WARM_OPTIONS = {
 _LOG_DIR: list[Path] = []
 
 
+def _flush_c_stdio() -> None:
+    import ctypes
+
+    with contextlib.suppress(Exception):
+        ctypes.CDLL(None).fflush(None)
+
+
 @contextlib.contextmanager
 def native_output_captured(sink: list[str]):
     """Send what CasADi and IPOPT print (CasADi's warnings go through Python's
@@ -96,6 +103,7 @@ def native_output_captured(sink: list[str]):
             try:
                 sys.stdout.flush()
                 sys.stderr.flush()
+                _flush_c_stdio()  # C++ solvers (FATROP) may print through C's buffered stdout
             finally:
                 os.dup2(saved[0], 1)
                 os.dup2(saved[1], 2)
