@@ -59,3 +59,43 @@ def test_bounded_coefficients_enclose_the_polynomial(scheme):
         velocity = BPoly.from_derivatives([0.0, h], ends)
         t = np.linspace(0.0, h, 201)
         assert np.all(np.abs(velocity(t)) <= max(np.abs(values)) + 1e-12)
+
+
+@pytest.mark.parametrize("scheme", [HermiteSimpson(), Trapezoidal()], ids=lambda s: s.name)
+def test_the_travel_bound_holds_on_every_sub_interval(scheme):
+    """The clearance rows' travel bound (planner.collocation.nlp.clearance) is at least
+    the integral of |qd| over each sub-interval between collocation points, computed on
+    a fine grid from the scheme's own acceleration polynomial, and the de Casteljau
+    halves reproduce the velocity polynomial."""
+    from planner.collocation.nlp.clearance import split_bernstein, travel_bound_expr
+
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        h = rng.uniform(0.01, 0.5)
+        v0, a0, am, a1 = rng.normal(scale=[1.0, 20.0, 20.0, 20.0])
+        coeffs_a = scheme.acceleration_coefficients(a0, am, a1, np.array(h))
+        s = np.linspace(0.0, h, 4001)
+        vel = v0 + sum(c * s ** (k + 1) / (k + 1) for k, c in enumerate(coeffs_a))
+        v1 = float(vel[-1])
+        b = scheme.velocity_bernstein(v0, a0, v1, a1, h)
+        basis = bernstein_values(len(b) - 1, s / h)
+        assert np.allclose(basis @ np.array(b, float), vel, atol=1e-9)
+        pieces = [(b, slice(None), h)]
+        if scheme.midpoints:
+            left, right = split_bernstein(b)
+            half = len(s) // 2
+            pieces = [(left, slice(0, half + 1), h / 2), (right, slice(half, None), h / 2)]
+            u = np.linspace(0.0, 1.0, half + 1)
+            assert np.allclose(bernstein_values(len(b) - 1, u) @ np.array(left), vel[:half + 1])
+            assert np.allclose(bernstein_values(len(b) - 1, u) @ np.array(right), vel[half:])
+        for coeffs, part, length in pieces:
+            travel = np.trapezoid(np.abs(vel[part]), s[part])
+            # equal where qd keeps its sign: within the fine grid's error (1e-8 here)
+            assert travel <= float(travel_bound_expr(coeffs, length)) * (1 + 1e-6)
+
+
+def bernstein_values(degree: int, u: np.ndarray) -> np.ndarray:
+    from math import comb
+
+    return np.column_stack([comb(degree, k) * u**k * (1 - u) ** (degree - k)
+                            for k in range(degree + 1)])

@@ -154,10 +154,6 @@ def test_constraints_at_the_points_alone_cut_through_a_thin_obstacle():
     assert obstacle_clearance_1khz(points_only, traj) < 0.0  # through the pin
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "known defect, open: since the accuracy certificate and mesh refinement landed, the "
-    "guarded pin plan ends at IPOPT's iteration limit (7240 iterations at 10 intervals); "
-    "strict, so that the fix is noticed"))
 def test_the_planner_keeps_the_margin_around_a_thin_obstacle():
     """The planner, with its bound between points, keeps the margin everywhere around the
     pin that constraints at the points alone cut through (the test above)."""

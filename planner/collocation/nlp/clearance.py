@@ -10,22 +10,26 @@ rows after every other row of the NLP:
 - ``clear_interval``: on every interval, for each of its sub-intervals between
   consecutive collocation points (two for Hermite–Simpson: node–midpoint and
   midpoint–node, each of length h/2; one for trapezoidal), the lower bound of the
-  clearance over the sub-interval (:func:`planner.geometry.interval_clearance_bound`)
+  clearance over the sub-interval
 
-  .. math:: \underline c = \tfrac12 \left(c_0 + c_1 - V \, h_{sub}\right), \qquad
-            V = W \, \bar v,
+  .. math:: \underline c = \tfrac12 \left(c_0 + c_1 - W \, D\right), \qquad
+            D_i \ge \int_{sub} |\dot q_i| \, dt,
 
   bounded below by the margin. ``W`` is :attr:`Clearances.speed_weights` (no point of
-  an entry's shapes approaches the other faster than ``W |qd|``). ``\bar v_i`` bounds
-  ``|qd_i|`` over the whole interval for the scheme's own interpolant: its velocity is
-  a polynomial whose Bernstein coefficients are the node velocities and the scheme's
-  inner coefficients (``Scheme.interior_bounds``, kind 'velocity'), and a polynomial
-  lies within the range of its Bernstein coefficients. The maximum of their absolute
-  values is replaced by a smooth upper bound, ``(sum_k (b_k^2 + e^2)^4)^{1/8}``
-  (an 8-norm, at most ``K^{1/8}`` = 1.19 times the maximum for ``K`` = 4 coefficients;
-  ``e`` = VELOCITY_FLOOR), so that the bound stays conservative and has exact
-  derivatives. Requiring it on every sub-interval certifies the interpolant's clearance
-  everywhere (up to IPOPT's constraint tolerance), not only at the points.
+  an entry's shapes approaches the other faster than ``W |qd|``, so the clearance
+  changes by at most ``W D`` over the sub-interval: from either end it can fall by no
+  more than the travel to that end, and the two cones meet no lower than the bound).
+  ``D_i`` bounds the travel of joint i along the scheme's own interpolant: its velocity
+  is a polynomial with Bernstein coefficients ``b_k`` (``Scheme.velocity_bernstein``,
+  split at the midpoint by de Casteljau's rule for Hermite–Simpson), and since
+  ``|sum_k b_k B_k| <= sum_k |b_k| B_k`` and each of the K basis polynomials integrates
+  to ``s / K``, ``D_i = s / K sum_k sqrt(b_k^2 + e^2)`` (``e`` = VELOCITY_FLOOR: a
+  smooth upper bound of ``|b_k|`` with exact derivatives). Requiring it on every
+  sub-interval certifies the interpolant's clearance everywhere (up to IPOPT's
+  constraint tolerance), not only at the points. A sum of smooth absolute values is
+  both tighter than the interval's largest speed times its length and much easier on
+  IPOPT than a smoothed maximum (which, as an 8-norm, took the thin-pin test case from
+  65 to about 1500 iterations).
 
 The obstacles are constants of the built NLP: the structure key holds them
 (:attr:`Structure.obstacles`); the margins are bounds, set per solve (and raised per
@@ -41,15 +45,34 @@ from planner.collocation.nlp.blocks import Block
 
 UNIT = 0.1  # [m]: clearance rows are c / UNIT
 VELOCITY_FLOOR = 1e-3  # [rad/s or m/s]: e in the smooth |b|
-NORM = 8  # the smooth maximum is an NORM-norm
+
+
+def split_bernstein(coeffs: list) -> tuple[list, list]:
+    """The Bernstein coefficients of a polynomial on each half of its interval (de
+    Casteljau's subdivision at the middle; exact, linear in the coefficients)."""
+    rows = [list(coeffs)]
+    while len(rows[-1]) > 1:
+        last = rows[-1]
+        rows.append([0.5 * (x + y) for x, y in zip(last[:-1], last[1:], strict=True)])
+    return [r[0] for r in rows], [r[-1] for r in reversed(rows)]
+
+
+def travel_bound_expr(coeffs: list, length):
+    r"""A smooth upper bound of ``\int |qd_i| dt`` over a piece of length ``length``
+    whose velocity has the Bernstein coefficients ``coeffs`` (K of them), per joint:
+    ``length / K * sum_k sqrt(b_k^2 + e^2)`` (each basis polynomial integrates to
+    ``length / K``, and ``|sum_k b_k B_k| <= sum_k |b_k| B_k``)."""
+    K = len(coeffs)
+    return length / K * sum((b * b + VELOCITY_FLOOR**2) ** 0.5 for b in coeffs)
 
 
 def velocity_bound_expr(scheme, v0, a0, v1, a1, am, h):
-    """A smooth upper bound of ``|qd_i|`` over the interval, per joint (SX, (n, 1))."""
-    coeffs = [v0, v1] + [e for kind, e in scheme.interior_bounds(v0, a0, v1, a1, am, h)
-                         if kind == "velocity"]
-    total = sum((b * b + VELOCITY_FLOOR**2) ** (NORM // 2) for b in coeffs)
-    return total ** (1.0 / NORM)
+    """A smooth upper bound of ``|qd_i|`` over the whole interval, per joint (the
+    largest absolute Bernstein coefficient, smoothed as an 8-norm); kept for the
+    callers that bound a speed rather than a travel."""
+    coeffs = scheme.velocity_bernstein(v0, a0, v1, a1, h)
+    total = sum((b * b + VELOCITY_FLOOR**2) ** 4 for b in coeffs)
+    return total ** (1.0 / 8)
 
 
 def clearance_kernels(clearances, scheme, scales, n: int) -> tuple[ca.Function, ca.Function]:
@@ -71,14 +94,16 @@ def clearance_kernels(clearances, scheme, scales, n: int) -> tuple[ca.Function, 
     u = ca.vertcat(z0, *([zm] if zm is not None else []), T, z1)
     (q0, v0, a0), (q1, v1, a1) = split(z0), split(z1)
     am = split(zm)[2] if zm is not None else None
-    vbar = velocity_bound_expr(scheme, v0, a0, v1, a1, am, h)
-    V = ca.mtimes(ca.DM(clearances.speed_weights), vbar)
+    W = ca.DM(clearances.speed_weights)
+    coeffs = scheme.velocity_bernstein(v0, a0, v1, a1, h)
     c0, c1 = clearances.function(q0), clearances.function(q1)
     if zm is not None:
         cm = clearances.function(split(zm)[0])
-        rows = [0.5 * (c0 + cm - V * h / 2), 0.5 * (cm + c1 - V * h / 2)]
+        left, right = split_bernstein(coeffs)
+        rows = [0.5 * (c0 + cm - ca.mtimes(W, travel_bound_expr(left, h / 2))),
+                0.5 * (cm + c1 - ca.mtimes(W, travel_bound_expr(right, h / 2)))]
     else:
-        rows = [0.5 * (c0 + c1 - V * h)]
+        rows = [0.5 * (c0 + c1 - ca.mtimes(W, travel_bound_expr(coeffs, h)))]
     interval = ca.Function("plc_clear_interval", [u, w], [ca.vertcat(*rows) / UNIT])
     return point, interval
 

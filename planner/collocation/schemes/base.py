@@ -70,6 +70,12 @@ class Scheme(ABC):
         """
 
     @abstractmethod
+    def velocity_bernstein(self, v0, a0, v1, a1, h) -> list:
+        """The Bernstein coefficients of the interpolant's velocity over the interval,
+        in order (the first is ``v0``, the last ``v1``): the velocity is the polynomial
+        ``sum_k b_k B_k(s / h)`` of the degree-(K-1) Bernstein basis, K coefficients."""
+
+    @abstractmethod
     def quadrature(self, f0, fm, f1, h):
         """The scheme's approximation of the integral over the interval of a function
         whose values at the nodes are f0, f1 (and fm at the midpoint)."""

@@ -51,6 +51,9 @@ class HermiteSimpson(Scheme):
         return [("velocity", v0 + h * a0 / 3), ("velocity", v1 - h * a1 / 3),
                 ("acceleration", b), ("midpoint_effort", b)]
 
+    def velocity_bernstein(self, v0, a0, v1, a1, h):
+        return [v0, v0 + h * a0 / 3, v1 - h * a1 / 3, v1]
+
     def quadrature(self, f0, fm, f1, h):
         return h / 6 * (f0 + 4 * fm + f1)
 

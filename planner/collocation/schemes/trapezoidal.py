@@ -38,6 +38,9 @@ class Trapezoidal(Scheme):
         # bounded by its end values.
         return [("velocity", v0 + h * a0 / 2)]
 
+    def velocity_bernstein(self, v0, a0, v1, a1, h):
+        return [v0, v0 + h * a0 / 2, v1]
+
     def quadrature(self, f0, fm, f1, h):
         return h / 2 * (f0 + f1)
 
