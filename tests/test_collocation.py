@@ -175,6 +175,18 @@ def test_progress_reports_every_iteration(chula2):
     assert seen[-1]["objective"] == pytest.approx(r.duration, rel=1e-2)
 
 
+def test_a_progress_callable_returning_true_stops_ipopt_as_an_iteration_limit(chula2):
+    """A cap on iterations (the avoidance's further ways around use one) is a failed
+    result with status iteration_limit, not an interruption of the whole plan."""
+    from planner.collocation.method import CollocationSolve
+
+    r = CollocationSolve(reference_problem(chula2, "trapezoidal", 20),
+                         progress=lambda info: info["iteration"] >= 3).run()
+    assert not r.success
+    assert r.status == Status.ITERATION_LIMIT and r.solver_status == "User_Requested_Stop"
+    assert r.iterations == 3
+
+
 def test_a_given_trajectory_is_used_as_the_guess(chula2, plans):
     first = plans["ipopt", "trapezoidal", "minimum_time"]
     again = solve(first.problem, guess=first.trajectory)

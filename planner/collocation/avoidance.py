@@ -20,11 +20,12 @@ blocks it.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 
 import numpy as np
 
-from planner.collocation.guess import Motion, _quintic, default_guess, phase_duration, waypoints
+from planner.collocation.guess import Motion, _quintic, default_guess, travel_duration, waypoints
 from planner.geometry import find_path, problem_clearances
 from planner.problem import Problem
 from planner.result import PlanResult, Status
@@ -44,31 +45,46 @@ def guess_is_free(problem: Problem, motion: Motion) -> bool:
 
 
 def path_motion(problem: Problem, phases: list[np.ndarray], notes: list[str]) -> Motion:
-    """Rest-to-rest quintics along the straight pieces of each phase's path, each
-    piece timed from the limits (:func:`phase_duration`)."""
+    """Each phase's path (a polyline of joint positions) followed exactly, timed as one
+    rest-to-rest quintic in its length: the arm does not stop at the path's corners (its
+    velocity turns there), which is closer to the optimum than stopping at each. Each
+    phase lasts what its joints' travels along the path need (:func:`travel_duration`)."""
     robot, lim = problem.robot, problem.limits
-    pieces = []  # (phase, q0, q1, duration)
-    for k, path in enumerate(phases):
-        for a, b in zip(path[:-1], path[1:], strict=True):
-            pieces.append((k, a, b, phase_duration(robot, a, b, lim)))
-    durations = np.array([sum(d for p, _, _, d in pieces if p == k) for k in range(len(phases))])
+    span = np.maximum(problem.robot.model.upper() - problem.robot.model.lower(), 1e-9)
+    lengths, durations = [], []
+    for path in phases:
+        seg = np.linalg.norm(np.diff(path, axis=0) / span, axis=1)
+        lengths.append(np.concatenate([[0.0], np.cumsum(seg)]))
+        travel = np.sum(np.abs(np.diff(path, axis=0)), axis=0)
+        durations.append(travel_duration(robot, travel, path[len(path) // 2], lim))
+    durations = np.array(durations)
     if problem.duration is not None and (problem.objective.kind == "minimum_torque"
                                          or durations.sum() > problem.duration):
-        factor = problem.duration / durations.sum()
-        pieces = [(p, a, b, d * factor) for p, a, b, d in pieces]
-        durations = durations * factor
-    starts = np.concatenate([[0.0], np.cumsum([d for *_, d in pieces])])
+        durations = durations * (problem.duration / durations.sum())
+    starts = np.concatenate([[0.0], np.cumsum(durations)])
     n = robot.n
 
     def sample(t: np.ndarray):
         t = np.clip(np.asarray(t, float), 0.0, starts[-1])
-        k = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(pieces) - 1)
-        q0 = np.array([pieces[i][1] for i in k])
-        q1 = np.array([pieces[i][2] for i in k])
-        T = np.array([pieces[i][3] for i in k])[:, None]
-        s = ((t - starts[k]) / T[:, 0])[:, None]
-        zero = np.zeros((len(t), n))
-        return _quintic(q0, zero, q1, zero, s, T)
+        k = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(phases) - 1)
+        q, qd, qdd = (np.zeros((len(t), n)) for _ in range(3))
+        for p in np.unique(k):
+            sel = k == p
+            T = durations[p]
+            u = ((t[sel] - starts[p]) / T)[:, None]
+            zero = np.zeros((1, 1))
+            sig, dsig, ddsig = _quintic(np.zeros((1, 1)), zero, np.ones((1, 1)), zero, u, T)
+            L = lengths[p]
+            length = sig[:, 0] * L[-1]
+            j = np.clip(np.searchsorted(L, length, side="right") - 1, 0, len(L) - 2)
+            piece = np.maximum(L[j + 1] - L[j], 1e-12)[:, None]
+            a, b = phases[p][j], phases[p][j + 1]
+            frac = ((length - L[j])[:, None] / piece).clip(0.0, 1.0)
+            slope = (b - a) / piece * L[-1]  # dq / d sigma
+            q[sel] = a + frac * (b - a)
+            qd[sel] = slope * dsig
+            qdd[sel] = slope * ddsig
+        return q, qd, qdd
 
     ends = np.array([phases[0][0]] + [p[-1] for p in phases])
     return Motion(durations, sample, ends, notes)
@@ -119,7 +135,7 @@ def avoidance_guesses(problem: Problem) -> tuple[list[Motion], str]:
         count = sum(len(p) for p in phases)
         motions.append(path_motion(problem, phases, notes + [
             f"guess: the straight guess collides; a collision-free joint path (seed {seed}, "
-            f"{count} waypoints) timed along its pieces"]))
+            f"{count} waypoints) followed without stopping at its corners"]))
     return motions, ""
 
 
@@ -148,7 +164,15 @@ def _blocked_message(problem, clear, q0, q1, phase: int, search: str) -> str:
 def solve_avoiding(problem: Problem, *,
                    progress: Callable[[dict], None] | None = None) -> PlanResult:
     """Plan ``problem`` (with obstacles) from a collision-free guess; with several ways
-    around, the successful plan with the lowest objective (see the module's docstring)."""
+    around, the plan of the most promising one (see the module's docstring).
+
+    Each way is first solved with the clearance at the collocation points only (a cheap
+    NLP: tens of iterations; a further way capped at :data:`ALTERNATIVE_ITERATIONS`).
+    The ways are ranked by that objective, and the full problem (the bound between
+    points, the check, mesh refinement) is solved from the points-only solution of the
+    best, near its optimum, and of every other way within :data:`RANK_GAP` of it; a way
+    that fails hands over to the next.
+    """
     from planner.collocation.method import CollocationSolve
 
     motions, blocked = avoidance_guesses(problem)
@@ -156,22 +180,54 @@ def solve_avoiding(problem: Problem, *,
         return PlanResult(success=False, status=Status.INFEASIBLE, message=blocked,
                           problem=problem, method="collocation",
                           notes=["no collision-free initial path"])
+    options = problem.collocation
+    points_only = dataclasses.replace(problem, collocation=dataclasses.replace(
+        options, clearance_between_points=False)) if options.clearance_between_points \
+        else problem
+    ranked = []  # (objective or inf, k, the points-only solve)
+    spent = 0
+    for k, motion in enumerate(motions):
+        watch = progress if k == 0 else _capped(progress, ALTERNATIVE_ITERATIONS)
+        first = CollocationSolve(points_only, progress=watch, motion=motion)
+        first.build()
+        att = first.attempt()
+        spent += att.iterations
+        value = first.objective_value(att.solution) if att.success else np.inf
+        ranked.append((value, k, first))
+    ranked.sort(key=lambda r: (r[0], r[1]))
+    best_value = ranked[0][0]
     best, tried = None, []
-    for motion in motions:
-        watch = progress if best is None else _capped(progress, ALTERNATIVE_ITERATIONS)
-        result = CollocationSolve(problem, progress=watch, motion=motion).run()
+    for value, k, first in ranked:
+        if best is not None and not value < best_value * (1.0 + RANK_GAP):
+            break
+        if np.isfinite(value):  # from the points-only solution, near the optimum
+            sol = first.attempts[-1].solution
+            solve = CollocationSolve(problem, progress=progress, guess=first.trajectory,
+                                     guess_phases=sol.durations, near_start=True)
+            solve.notes += motions[k].notes + [
+                f"avoidance: solved first with the clearance at the points only "
+                f"({first.attempts[-1].iterations} iterations), then from that solution"]
+        else:
+            solve = CollocationSolve(problem, progress=progress, motion=motions[k])
+        result = solve.run()
         tried.append(result)
         if result.success and (best is None or result.objective < best.objective):
             best = result
     chosen = best if best is not None else tried[0]
+    chosen.iterations += spent
+    if len(motions) > 1:
+        values = ", ".join(f"{v:.4g}" if np.isfinite(v) else "failed"
+                           for v, _, _ in sorted(ranked, key=lambda r: r[1]))
+        chosen.notes.append(
+            f"avoidance: {len(motions)} ways around the obstacles (objectives with the "
+            f"clearance at the points only: {values}); {len(tried)} solved in full, the "
+            "best kept")
     if len(tried) > 1:
-        values = ", ".join(f"{r.objective:.4g}" if r.success else r.status for r in tried)
-        chosen.notes.append(f"avoidance: {len(tried)} ways around the obstacles solved "
-                            f"(objectives {values}); the best kept")
-        chosen.iterations = sum(r.iterations for r in tried)
         chosen.solve_time = sum(r.solve_time for r in tried)
     return chosen
 
+
+RANK_GAP = 0.01  # ways within this fraction of the best points-only objective are solved
 
 
 __all__ = ["avoidance_guesses", "guess_is_free", "path_motion", "solve_avoiding"]

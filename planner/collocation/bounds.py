@@ -195,6 +195,14 @@ def numeric_nlp(problem: Problem, built: BuiltNLP, *, factors: PointFactors,
     if len(lay.p_reg):
         p[lay.p_reg] = objective_scale * smoothing_weights(lay, fractions, phase_guess,
                                                            regularization)
+    if lay.p_obstacle:
+        from planner.geometry import obstacle_kind, obstacle_parameters
+
+        seen = dict.fromkeys(lay.p_obstacle, 0)
+        for obstacle in problem.obstacles:
+            kind = obstacle_kind(obstacle)
+            p[lay.p_obstacle[kind][seen[kind]]] = obstacle_parameters(obstacle)
+            seen[kind] += 1
     for i, target in enumerate(targets):
         if isinstance(target, ToolTarget):
             idx = lay.p_target[i]

@@ -57,9 +57,15 @@ def reachable_accelerations(robot: Robot, q: np.ndarray, limits: Limits) -> np.n
 def phase_duration(robot: Robot, q0: np.ndarray, q1: np.ndarray, limits: Limits) -> float:
     """Time [s] a rest-to-rest quintic from q0 to q1 needs to keep within the velocity
     limits and the reachable accelerations."""
-    d = np.abs(q1 - q0)
-    a = reachable_accelerations(robot, 0.5 * (q0 + q1), limits)
-    t = np.maximum(_QUINTIC_V * d / limits.velocity, np.sqrt(_QUINTIC_A * d / a))
+    return travel_duration(robot, np.abs(q1 - q0), 0.5 * (q0 + q1), limits)
+
+
+def travel_duration(robot: Robot, travel: np.ndarray, q_mid: np.ndarray,
+                    limits: Limits) -> float:
+    """Time [s] a rest-to-rest quintic timing needs for joint travels ``travel`` (n,)
+    to keep within the velocity limits and the accelerations reachable at ``q_mid``."""
+    a = reachable_accelerations(robot, q_mid, limits)
+    t = np.maximum(_QUINTIC_V * travel / limits.velocity, np.sqrt(_QUINTIC_A * travel / a))
     return max(float(np.max(t)), MIN_PHASE)
 
 

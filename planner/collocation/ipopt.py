@@ -32,7 +32,10 @@ _STATUS = {
     "Maximum_Iterations_Exceeded": Status.ITERATION_LIMIT,
     "Maximum_CpuTime_Exceeded": Status.ITERATION_LIMIT,
     "Maximum_WallTime_Exceeded": Status.ITERATION_LIMIT,
+    # a progress callable asked to stop (a cap on iterations, see IterationCallback)
+    "User_Requested_Stop": Status.ITERATION_LIMIT,
 }
+DUAL_REFRESH = 0.2  # [s]: the dual infeasibility reported is recomputed this often
 
 
 def status_of(ipopt_status: str) -> Status:
@@ -72,6 +75,18 @@ WARM_OPTIONS = {
     "ipopt.warm_start_bound_push": 1e-9,
     "ipopt.warm_start_slack_bound_push": 1e-9,
     "ipopt.warm_start_mult_bound_push": 1e-9,
+}
+
+# A solve on a refined mesh starts from the previous mesh's solution, resampled, without
+# multipliers: close to the optimum, but not to the central path of a large barrier
+# parameter. From IPOPT's usual start (barrier 1e-2, the point pushed 1 % into its
+# bounds) it retraces that path: 100 to 200 iterations where 10 to 30 suffice from a
+# small barrier (measured on the obstacle benchmark's ball, 30 -> 31 intervals: 207
+# iterations at 1e-2, 21 at 1e-4, 8 at 1e-6).
+NEAR_OPTIONS = {
+    "ipopt.mu_init": 1e-5,
+    "ipopt.bound_push": 1e-6,
+    "ipopt.bound_frac": 1e-6,
 }
 
 _LOG_DIR: list[Path] = []
@@ -130,7 +145,11 @@ class IterationCallback(ca.Callback):
     the objective in the problem's units (without the NLP's scale factor, smoothing
     term included), the primal infeasibility as the largest violation of a constraint or
     variable bound of the (scaled) NLP, the dual one as the largest entry of the
-    Lagrangian's gradient.
+    Lagrangian's gradient. The dual one costs a gradient and a Jacobian of the whole NLP,
+    as much as a quarter of an iteration with obstacles: it is recomputed at the first
+    iteration and then at most every DUAL_REFRESH seconds (the latest value in between).
+    A ``target`` that returns True stops IPOPT (``requested`` is then set; the solve
+    ends with status User_Requested_Stop, an iteration limit).
     """
 
     def __init__(self, built: BuiltNLP) -> None:
@@ -168,6 +187,8 @@ class IterationCallback(ca.Callback):
         self.count = 0
         self.started = time.perf_counter()
         self.error: Exception | None = None
+        self.requested = False
+        self._dual = (-1.0, 0.0)  # (when, value)
 
     def eval(self, arg):
         try:
@@ -184,30 +205,38 @@ class IterationCallback(ca.Callback):
         lbx, ubx, lbg, ubg = self.bounds
         viol = max(np.max(np.maximum(lbg - g, g - ubg), initial=0.0),
                    np.max(np.maximum(lbx - x, x - ubx), initial=0.0))
-        _, grad = self.grad_f(x, self.p)
-        _, J = self.jac_g(x, self.p)
-        lag = np.array(grad).ravel() + np.array(J.T @ arg[4]).ravel() + np.array(arg[3]).ravel()
+        now = time.perf_counter()
+        if self.count == 0 or now - self._dual[0] >= DUAL_REFRESH:
+            _, grad = self.grad_f(x, self.p)
+            _, J = self.jac_g(x, self.p)
+            lag = (np.array(grad).ravel() + np.array(J.T @ arg[4]).ravel()
+                   + np.array(arg[3]).ravel())
+            self._dual = (now, float(np.max(np.abs(lag), initial=0.0)))
         stop = self.target({
             "iteration": self.count,
             "objective": float(arg[1]) / self.objective_scale,
             "inf_pr": float(viol),
-            "inf_du": float(np.max(np.abs(lag), initial=0.0)),
-            "elapsed": time.perf_counter() - self.started,
+            "inf_du": self._dual[1],
+            "elapsed": now - self.started,
         })
         self.count += 1
-        return [1 if stop is True else 0]  # a progress callable returning True stops IPOPT
+        self.requested = stop is True
+        return [1 if self.requested else 0]  # a progress callable returning True stops IPOPT
 
 
-def solver_for(built: BuiltNLP, warm: bool) -> tuple[ca.Function, IterationCallback, Path]:
-    """The cold-start or warm-start IPOPT solver of ``built``, its iteration callback and
-    its log file (each made once per built NLP)."""
-    key = "warm" if warm else "cold"
+def solver_for(built: BuiltNLP, warm: bool | str) -> tuple[ca.Function, IterationCallback, Path]:
+    """The cold-start (``warm`` False), warm-start (True) or near-start ('near': from a
+    point close to the optimum, without multipliers, :data:`NEAR_OPTIONS`) IPOPT solver
+    of ``built``, its iteration callback and its log file (each made once per built
+    NLP)."""
+    key = "near" if warm == "near" else ("warm" if warm else "cold")
     entry = built.solvers.get(key)
     if entry is None:
         cb = IterationCallback(built)
         fd, name = tempfile.mkstemp(prefix=f"{key}-", suffix=".log", dir=_log_dir())
         os.close(fd)
-        opts = dict(BASE_OPTIONS, **(WARM_OPTIONS if warm else {}))
+        extra = {"warm": WARM_OPTIONS, "near": NEAR_OPTIONS}.get(key, {})
+        opts = dict(BASE_OPTIONS, **extra)
         opts["ipopt.output_file"] = name
         opts["iteration_callback"] = cb
         entry = (built.make_solver(key, opts), cb, Path(name))
@@ -215,13 +244,14 @@ def solver_for(built: BuiltNLP, warm: bool) -> tuple[ca.Function, IterationCallb
     return entry
 
 
-def run(built: BuiltNLP, warm: bool, args: dict, progress=None, objective_scale: float = 1.0
-        ) -> tuple[dict, dict, str, float]:
+def run(built: BuiltNLP, warm: bool | str, args: dict, progress=None,
+        objective_scale: float = 1.0) -> tuple[dict, dict, str, float]:
     """Solve once.
 
     Args:
         built: the NLP.
-        warm: use the warm-start solver (``args`` then carries the multipliers).
+        warm: True: the warm-start solver (``args`` then carries the multipliers);
+            'near': the near-start one (see :func:`solver_for`); False: cold.
         args: nlpsol inputs (x0, p, lbx, ubx, lbg, ubg[, lam_x0, lam_g0]).
         progress: optional per-iteration callable.
         objective_scale: the factor on the objective in ``args['p']`` (progress reports
@@ -242,10 +272,11 @@ def run(built: BuiltNLP, warm: bool, args: dict, progress=None, objective_scale:
     finally:
         cb.target = None
     elapsed = time.perf_counter() - t0
-    if solver.stats().get("return_status") == "User_Requested_Stop":
-        # the callback never asks to stop: it raised, and CasADi turned that into this
-        # status. A progress callable's error is raised again; else a signal's handler
-        # (SIGINT, or SIGTERM as set by planner.cli) raised: the interruption goes on
+    if solver.stats().get("return_status") == "User_Requested_Stop" and not cb.requested:
+        # the progress callable did not ask to stop: the callback raised, and CasADi
+        # turned that into this status. A progress callable's error is raised again; else
+        # a signal's handler (SIGINT, or SIGTERM as set by planner.cli) raised: the
+        # interruption goes on
         if cb.error is not None:
             raise cb.error
         raise KeyboardInterrupt("interrupted inside IPOPT")

@@ -84,6 +84,9 @@ class CollocationSolve:
             guess with durations from the limits.
         progress: called with {'iteration', 'objective', 'inf_pr', 'inf_du', 'elapsed'}
             after each IPOPT iteration.
+        near_start: the guess is close to the optimum (a solution of a nearby problem):
+            the first solve starts with a small barrier parameter, as on a refined mesh
+            (:data:`planner.collocation.ipopt.NEAR_OPTIONS`).
 
     Attributes:
         problem, limits: the problem and its effective limits.
@@ -99,8 +102,9 @@ class CollocationSolve:
     def __init__(self, problem: Problem, *, guess: Trajectory | None = None,
                  progress: Callable[[dict], None] | None = None,
                  mesh: Mesh | None = None, guess_phases: np.ndarray | None = None,
-                 motion: Motion | None = None) -> None:
+                 motion: Motion | None = None, near_start: bool = False) -> None:
         validate(problem)
+        self.near_start = near_start  # the guess is close to this problem's optimum
         self.mesh = mesh
         self.guess_phases = guess_phases
         self.problem = problem
@@ -150,7 +154,8 @@ class CollocationSolve:
             if self.motion is not None:
                 motion = self.motion
             elif self.guess is not None and self.guess_phases is not None:
-                motion = resampled_guess(self.guess, self.guess_phases)
+                motion = resampled_guess(self.guess, self.guess_phases, *(
+                    [] if self.refinements else ["guess: a solution of a nearby problem"]))
             elif self.guess is not None:
                 motion = trajectory_guess(self.problem, self.guess)
             else:
@@ -186,7 +191,10 @@ class CollocationSolve:
                 "ubx": num.ubx, "lbg": num.lbg, "ubg": num.ubg}
         if warm is not None:
             args.update(lam_x0=warm.lam_x, lam_g0=warm.lam_g)
-        sol, stats, log, wall = run(built, warm is not None, args, self.progress, scale)
+        # the first solve on a refined mesh starts near the optimum (the previous mesh's)
+        near = self.refinements or self.near_start
+        start = True if warm is not None else ("near" if near else False)
+        sol, stats, log, wall = run(built, start, args, self.progress, scale)
         status = str(stats.get("return_status", "unknown"))
         solution = unpack(sol["x"], built.layout, built.kernels.scales, self._fractions)
         return Attempt(status, status in SUCCESS, int(stats.get("iter_count", 0)), sol["x"],
@@ -267,7 +275,11 @@ class CollocationSolve:
         verify; while the accuracy or the check between points fails, refine the mesh
         where the error is and solve again, warm (see :func:`refined_mesh`): the result,
         solved or not."""
-        result = self.run_mesh()
+        return self.refine(self.run_mesh())
+
+    def refine(self, result: PlanResult) -> PlanResult:
+        """Given ``result``, this object's :meth:`run_mesh`: while the accuracy or the
+        check between points fails, refine the mesh and solve again (see :meth:`run`)."""
         current = self
         rounds = setting_or(self.problem, "mesh_rounds")
         history = [result]
@@ -470,7 +482,8 @@ def refined_mesh(solve: CollocationSolve, result: PlanResult) -> Mesh | None:
     return Mesh(counts, w)
 
 
-def resampled_guess(traj: Trajectory, phase_durations: np.ndarray) -> Motion:
+def resampled_guess(traj: Trajectory, phase_durations: np.ndarray,
+                    note: str = "guess: the previous mesh's solution") -> Motion:
     """A solved trajectory as the guess on a finer mesh of the same phases: its phase
     durations, and its interpolant sampled at the new points."""
     def sample(t: np.ndarray):
@@ -479,8 +492,7 @@ def resampled_guess(traj: Trajectory, phase_durations: np.ndarray) -> Motion:
 
     pts = traj.evaluate(np.concatenate([[0.0], np.cumsum(phase_durations)])
                         .clip(0.0, traj.duration)).q
-    return Motion(np.asarray(phase_durations, float), sample, pts,
-                  ["guess: the previous mesh's solution"])
+    return Motion(np.asarray(phase_durations, float), sample, pts, [note])
 
 
 def slowed_start(sol: Solution, factors: PointFactors, limits: Limits,

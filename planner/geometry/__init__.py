@@ -9,11 +9,13 @@ from planner.geometry.bound import (
 from planner.geometry.clearance import (
     ClearancePair,
     Clearances,
+    LinkGeometry,
     adjacent_links,
     link_segments_expr,
 )
 from planner.geometry.distance import (
     DEFAULT_SMOOTHING,
+    OBSTACLE_PARAMETERS,
     capsule_box_distance,
     capsule_box_expr,
     capsule_box_function,
@@ -27,11 +29,14 @@ from planner.geometry.distance import (
     capsule_sphere_expr,
     capsule_sphere_function,
     obstacle_distance_expr,
+    obstacle_kind,
+    obstacle_parameters,
+    parametric_distance_expr,
     segment_segment_expr,
     signed_distance,
     smoothing_gap,
 )
-from planner.geometry.model_shapes import model_link_shapes, problem_clearances
+from planner.geometry.model_shapes import model_geometry, model_link_shapes, problem_clearances
 from planner.geometry.rrt import PathSearchResult, find_path, segment_is_free
 from planner.geometry.shapes import (
     Box,
@@ -49,6 +54,7 @@ from planner.geometry.summary import ClosestApproach, closest_approaches
 
 __all__ = [
     "DEFAULT_SMOOTHING",
+    "OBSTACLE_PARAMETERS",
     "Box",
     "Capsule",
     "ClearancePair",
@@ -56,6 +62,7 @@ __all__ = [
     "ClosestApproach",
     "HalfSpace",
     "LinkCapsule",
+    "LinkGeometry",
     "Obstacle",
     "PathSearchResult",
     "Slide",
@@ -81,9 +88,13 @@ __all__ = [
     "link_segments_expr",
     "link_sphere",
     "max_point_speed",
+    "model_geometry",
     "model_link_shapes",
     "obstacle_distance_expr",
     "obstacle_from_mapping",
+    "obstacle_kind",
+    "obstacle_parameters",
+    "parametric_distance_expr",
     "problem_clearances",
     "segment_is_free",
     "segment_segment_expr",

@@ -30,11 +30,14 @@ from planner.dynamics import link_transforms_expr
 from planner.geometry.bound import max_point_speed, shape_speed_weights
 from planner.geometry.distance import (
     DEFAULT_SMOOTHING,
+    OBSTACLE_PARAMETERS,
     capsule_capsule_expr,
     obstacle_distance_expr,
+    parametric_distance_expr,
 )
 from planner.geometry.shapes import LinkCapsule, Obstacle
 from planner.geometry.skeleton import default_link_shapes
+from planner.model import RobotModel
 from planner.robot import BATCH_CHUNK, Robot
 
 _IDS = itertools.count()  # distinct Function names: the Robot caches maps by name
@@ -63,15 +66,16 @@ class ClearancePair:
     other: int | None = None
 
 
-def link_segments_expr(robot: Robot, shapes: Sequence[LinkCapsule], q) -> list[tuple]:
+def link_segments_expr(robot: Robot | RobotModel, shapes: Sequence[LinkCapsule], q
+                       ) -> list[tuple]:
     """End points ``(a, b)`` in the base frame [m] of every shape, each a (3, 1) SX.
 
     Args:
-        robot: the robot.
+        robot: the robot (or its model).
         shapes: its link shapes.
         q: joint positions, (n, 1) SX.
     """
-    model = robot.model
+    model = robot.model if isinstance(robot, Robot) else robot
     frames = [ca.SX.eye(4)] + link_transforms_expr(model, q)
     out = []
     for shape in shapes:
@@ -120,6 +124,74 @@ def adjacent_links(shapes: Sequence[LinkCapsule], model) -> set[tuple[int, int]]
     return pairs
 
 
+class LinkGeometry:
+    """What the clearances of a robot's link shapes are made of, obstacles aside: which
+    shapes move, which pairs of shapes are checked against each other, how fast the
+    distances can change, and each distance as a function of the joint positions and
+    (for obstacles) of an obstacle's numbers. One per (robot, shapes, allowed pairs,
+    smoothing); :class:`Clearances` and the collocation's compiled clearance kernels
+    (which take the obstacles as parameters) are both built from it.
+
+    Attributes:
+        shapes: the link shapes.
+        moving: indices of the shapes that some joint moves (those paired with
+            obstacles; ``include_static`` adds the others).
+        self_pairs: (k, m) shape index pairs checked for self-collision.
+        weights: (k, n) :func:`shape_speed_weights` of every shape.
+        q: the SX joint vector of :attr:`ends`; ends: each shape's end points (SX).
+    """
+
+    def __init__(self, model: RobotModel, shapes: Sequence[LinkCapsule] | None = None, *,
+                 allowed_pairs: Iterable[tuple[int, int]] = (),
+                 smoothing: float = DEFAULT_SMOOTHING) -> None:
+        self.model = model
+        self.shapes = tuple(default_link_shapes(model) if shapes is None else shapes)
+        self.smoothing = float(smoothing)
+        allowed = {tuple(sorted(p)) for p in allowed_pairs} | adjacent_links(
+            self.shapes, model)
+        self.q = ca.SX.sym("q", model.n)
+        self.ends = link_segments_expr(model, self.shapes, self.q)
+        self.static = [not ca.depends_on(ca.vertcat(a, b), self.q) for a, b in self.ends]
+        self.moving = [k for k in range(len(self.shapes)) if not self.static[k]]
+        self.self_pairs = [
+            (k, m) for k, s1 in enumerate(self.shapes) for m in range(k + 1, len(self.shapes))
+            if s1.link != self.shapes[m].link
+            and tuple(sorted((s1.link, self.shapes[m].link))) not in allowed]
+        self.weights = shape_speed_weights(model, self.shapes)
+
+    def obstacle_expr(self, k: int, kind: str, par) -> ca.SX:
+        """Signed distance of shape ``k`` to an obstacle of ``kind`` with numbers ``par``."""
+        a, b = self.ends[k]
+        return parametric_distance_expr(a, b, self.shapes[k].radius, kind, par,
+                                        self.smoothing)
+
+    def self_expr(self, k: int, m: int) -> ca.SX:
+        (a1, b1), (a2, b2) = self.ends[k], self.ends[m]
+        return capsule_capsule_expr(a1, b1, self.shapes[k].radius, a2, b2,
+                                    self.shapes[m].radius, self.smoothing)
+
+    def self_weights(self, k: int, m: int) -> np.ndarray:
+        """Speed weights of a self pair: joints 1..f (f the lower of the two shapes'
+        frames) move both shapes as one rigid body, which changes no distance."""
+        f = min(self.shapes[k].frame, self.shapes[m].frame)
+        row = self.weights[k] + self.weights[m]
+        row[:f] = 0.0
+        return row
+
+    def obstacle_function(self, kind: str) -> ca.Function:
+        """``(q (n,), par) -> distances (m,)`` of every moving shape (in :attr:`moving`
+        order) to one obstacle of ``kind`` given by its numbers ``par``."""
+        par = ca.SX.sym("par", OBSTACLE_PARAMETERS[kind])
+        values = [self.obstacle_expr(k, kind, par) for k in self.moving]
+        return ca.Function(f"clear_{kind}", [self.q, par], [ca.vertcat(*values)])
+
+    def self_function(self) -> ca.Function:
+        """``(q (n,), ()) -> distances`` of the :attr:`self_pairs`."""
+        values = [self.self_expr(k, m) for k, m in self.self_pairs]
+        out = ca.vertcat(*values) if values else ca.SX(0, 1)
+        return ca.Function("clear_self", [self.q, ca.SX.sym("none", 0)], [out])
+
+
 class Clearances:
     """Signed distances [m] of a robot's link shapes to obstacles and to each other.
 
@@ -158,34 +230,29 @@ class Clearances:
     ) -> None:
         self.robot = robot
         self.obstacles = tuple(obstacles)
-        self.shapes = tuple(default_link_shapes(robot.model) if shapes is None else shapes)
-        self.smoothing = float(smoothing)
-        allowed = {tuple(sorted(p)) for p in allowed_pairs} | adjacent_links(
-            self.shapes, robot.model)
-
-        q = ca.SX.sym("q", robot.n)
-        ends = link_segments_expr(robot, self.shapes, q)
-        values, pairs = [], []
-        for k, (shape, (a, b)) in enumerate(zip(self.shapes, ends, strict=True)):
-            static = not ca.depends_on(ca.vertcat(a, b), q)
-            if static and not include_static:
+        geo = LinkGeometry(robot.model, shapes, allowed_pairs=allowed_pairs, smoothing=smoothing)
+        self.geometry = geo
+        self.shapes = geo.shapes
+        self.smoothing = geo.smoothing
+        values, pairs, rows = [], [], []
+        for k, shape in enumerate(self.shapes):
+            if geo.static[k] and not include_static:
                 continue
+            a, b = geo.ends[k]
             for m, obstacle in enumerate(self.obstacles):
                 values.append(obstacle_distance_expr(a, b, shape.radius, obstacle,
                                                      self.smoothing))
                 pairs.append(ClearancePair(f"{shape.name or f'shape {k}'} vs "
                                            f"{obstacle_label(obstacle, m)}", k, obstacle=m))
+                rows.append(geo.weights[k])
         if self_collision:
-            for k, s1 in enumerate(self.shapes):
-                for m in range(k + 1, len(self.shapes)):
-                    s2 = self.shapes[m]
-                    if s1.link == s2.link or tuple(sorted((s1.link, s2.link))) in allowed:
-                        continue
-                    (a1, b1), (a2, b2) = ends[k], ends[m]
-                    values.append(capsule_capsule_expr(a1, b1, s1.radius, a2, b2, s2.radius,
-                                                       self.smoothing))
-                    pairs.append(ClearancePair(f"{s1.name or f'shape {k}'} vs "
-                                               f"{s2.name or f'shape {m}'}", k, other=m))
+            for k, m in geo.self_pairs:
+                values.append(geo.self_expr(k, m))
+                s1, s2 = self.shapes[k], self.shapes[m]
+                pairs.append(ClearancePair(f"{s1.name or f'shape {k}'} vs "
+                                           f"{s2.name or f'shape {m}'}", k, other=m))
+                rows.append(geo.self_weights(k, m))
+        q, ends = geo.q, geo.ends
         c = ca.vertcat(*values) if values else ca.SX(0, 1)
         self.pairs: tuple[ClearancePair, ...] = tuple(pairs)
         uid = next(_IDS)
@@ -194,17 +261,6 @@ class Clearances:
                                     ["q"], ["dclearance_dq"])
         flat = ca.vertcat(*[ca.vertcat(a, b) for a, b in ends]) if ends else ca.SX(0, 1)
         self.segments = ca.Function(f"link_segments_{uid}", [q], [flat], ["q"], ["ends"])
-
-        w = shape_speed_weights(robot.model, self.shapes)
-        rows = []
-        for p in pairs:
-            if p.other is None:
-                rows.append(w[p.shape])
-            else:  # joints 1..f move both shapes rigidly together: no relative motion
-                f = min(self.shapes[p.shape].frame, self.shapes[p.other].frame)
-                row = w[p.shape] + w[p.other]
-                row[:f] = 0.0
-                rows.append(row)
         self.speed_weights = np.array(rows).reshape(len(pairs), robot.n)
 
     @property

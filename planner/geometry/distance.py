@@ -324,23 +324,59 @@ def capsule_halfspace_function(smoothing: float = DEFAULT_SMOOTHING) -> ca.Funct
                        ["a", "b", "r", "point", "normal"], ["sd"])
 
 
+# The obstacle kinds, and the numbers of each as the parameters of a distance.
+OBSTACLE_PARAMETERS = {
+    "sphere": 4,  # center (3), radius
+    "capsule": 7,  # a (3), b (3), radius
+    "box": 15,  # center (3), rotation (3x3, column by column), half edge lengths (3)
+    "halfspace": 6,  # point (3), unit normal (3)
+}
+
+
+def obstacle_kind(obstacle: Obstacle) -> str:
+    """'sphere', 'capsule', 'box' or 'halfspace'."""
+    for kind, cls in (("sphere", Sphere), ("capsule", Capsule), ("box", Box),
+                      ("halfspace", HalfSpace)):
+        if isinstance(obstacle, cls):
+            return kind
+    raise TypeError(f"not an obstacle: {obstacle!r}")
+
+
+def obstacle_parameters(obstacle: Obstacle) -> np.ndarray:
+    """The numbers of ``obstacle`` in the order of :data:`OBSTACLE_PARAMETERS`."""
+    kind = obstacle_kind(obstacle)
+    if kind == "sphere":
+        parts = [obstacle.center, [obstacle.radius]]
+    elif kind == "capsule":
+        parts = [obstacle.a, obstacle.b, [obstacle.radius]]
+    elif kind == "box":
+        parts = [obstacle.center, obstacle.rotation_matrix.ravel(order="F"),
+                 obstacle.half_size]
+    else:
+        parts = [obstacle.point, obstacle.normal]
+    return np.concatenate([np.asarray(x, float).ravel() for x in parts])
+
+
+def parametric_distance_expr(a, b, r, kind: str, par, smoothing: float = DEFAULT_SMOOTHING):
+    """Signed distance [m] between the capsule (``a``, ``b``, ``r``) and an obstacle of
+    ``kind`` given by its numbers ``par`` (SX or DM, :func:`obstacle_parameters`)."""
+    if kind == "sphere":
+        return capsule_sphere_expr(a, b, r, par[0:3], par[3], smoothing)
+    if kind == "capsule":
+        return capsule_capsule_expr(a, b, r, par[0:3], par[3:6], par[6], smoothing)
+    if kind == "box":
+        return capsule_box_expr(a, b, r, par[0:3], ca.reshape(par[3:12], 3, 3),
+                                par[12:15], smoothing)
+    if kind == "halfspace":
+        return capsule_halfspace_expr(a, b, r, par[0:3], par[3:6], smoothing)
+    raise ValueError(f"unknown obstacle kind {kind!r}")
+
+
 def obstacle_distance_expr(a, b, r, obstacle: Obstacle, smoothing: float = DEFAULT_SMOOTHING):
     """Signed distance [m] between the capsule (``a``, ``b`` SX or numbers, ``r``) and
     a fixed obstacle, as an SX expression (the obstacle's numbers are constants)."""
-    if isinstance(obstacle, Sphere):
-        return capsule_sphere_expr(a, b, r, ca.DM(obstacle.center), obstacle.radius,
-                                   smoothing)
-    if isinstance(obstacle, Capsule):
-        return capsule_capsule_expr(a, b, r, ca.DM(obstacle.a), ca.DM(obstacle.b),
-                                    obstacle.radius, smoothing)
-    if isinstance(obstacle, Box):
-        return capsule_box_expr(a, b, r, ca.DM(obstacle.center),
-                                ca.DM(obstacle.rotation_matrix), ca.DM(obstacle.half_size),
-                                smoothing)
-    if isinstance(obstacle, HalfSpace):
-        return capsule_halfspace_expr(a, b, r, ca.DM(obstacle.point),
-                                      ca.DM(obstacle.normal), smoothing)
-    raise TypeError(f"not an obstacle: {obstacle!r}")
+    return parametric_distance_expr(a, b, r, obstacle_kind(obstacle),
+                                    ca.DM(obstacle_parameters(obstacle)), smoothing)
 
 
 # -- numpy evaluators -------------------------------------------------------------------

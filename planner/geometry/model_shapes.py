@@ -11,12 +11,13 @@ collocation, the retiming, the check between points and the report.
 from __future__ import annotations
 
 from planner import caches
-from planner.geometry.clearance import Clearances
+from planner.geometry.clearance import Clearances, LinkGeometry
 from planner.geometry.shapes import LinkCapsule
 from planner.geometry.skeleton import default_link_shapes
 from planner.model import RobotModel
 
 _CLEARANCES = caches.cache("geometry.clearances", 16)
+_GEOMETRY = caches.cache("geometry.link_geometry", 16)
 
 
 def model_link_shapes(model: RobotModel) -> tuple[LinkCapsule, ...]:
@@ -40,4 +41,11 @@ def problem_clearances(problem) -> Clearances | None:
         allowed_pairs=model.collision.allowed_pairs))
 
 
-__all__ = ["model_link_shapes", "problem_clearances"]
+def model_geometry(model: RobotModel) -> LinkGeometry:
+    """The :class:`LinkGeometry` of ``model``'s shapes and allowed pairs (once per model
+    in this process), as :func:`problem_clearances` uses them."""
+    return _GEOMETRY.get_or_make(model, lambda: LinkGeometry(
+        model, model_link_shapes(model), allowed_pairs=model.collision.allowed_pairs))
+
+
+__all__ = ["model_geometry", "model_link_shapes", "problem_clearances"]

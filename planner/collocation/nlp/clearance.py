@@ -1,9 +1,10 @@
 r"""Clearance constraints of the collocation NLP: at every collocation point, and a
 guaranteed bound between consecutive points.
 
-With the problem's :class:`~planner.geometry.Clearances` (m entries: every link shape
-against every obstacle, then the self-collision pairs), three blocks are added, their
-rows after every other row of the NLP:
+The entries are every moving link shape against every obstacle, then the
+self-collision pairs (the model's :class:`~planner.geometry.LinkGeometry`). Per kind of
+obstacle (sphere, capsule, box, half-space) and for the self pairs, three blocks are
+added, their rows after every other row of the NLP:
 
 - ``clear_node`` / ``clear_mid``: ``c(q) / UNIT`` at every node and (Hermite–Simpson)
   midpoint, bounded below by the margin;
@@ -31,9 +32,18 @@ rows after every other row of the NLP:
   IPOPT than a smoothed maximum (which, as an 8-norm, took the thin-pin test case from
   65 to about 1500 iterations).
 
-The obstacles are constants of the built NLP: the structure key holds them
-(:attr:`Structure.obstacles`); the margins are bounds, set per solve (and raised per
-interval by the check between points, :func:`tighten_clearance`).
+The obstacles are parameters of the built NLP: each copy of a kind's kernels takes one
+obstacle's numbers (:func:`planner.geometry.obstacle_parameters`) from the parameter
+vector, so the kernels depend on the model and scheme alone (and are compiled once into
+the kernel cache, :func:`planner.collocation.nlp.compiled.compiled_clearance`), and the
+structure key holds only how many obstacles of each kind there are
+(:attr:`Structure.obstacle_kinds`): moving an obstacle re-uses the built NLP. The
+margins are bounds, set per solve (and raised per interval by the check between points,
+:func:`tighten_clearance`).
+
+The columns of ``lay.clearance_rows`` (and of the per-interval rows) are, in order: for
+each kind of :data:`KINDS` present, each obstacle of that kind (in the problem's order)
+and each moving shape; then the self pairs.
 """
 
 from __future__ import annotations
@@ -41,6 +51,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from planner import caches
 from planner.collocation.nlp.blocks import Block
 
 UNIT = 0.1  # [m]: clearance rows are c / UNIT
@@ -66,23 +77,40 @@ def travel_bound_expr(coeffs: list, length):
     return length / K * sum((b * b + VELOCITY_FLOOR**2) ** 0.5 for b in coeffs)
 
 
-def velocity_bound_expr(scheme, v0, a0, v1, a1, am, h):
-    """A smooth upper bound of ``|qd_i|`` over the whole interval, per joint (the
-    largest absolute Bernstein coefficient, smoothed as an 8-norm); kept for the
-    callers that bound a speed rather than a travel."""
-    coeffs = scheme.velocity_bernstein(v0, a0, v1, a1, h)
-    total = sum((b * b + VELOCITY_FLOOR**2) ** 4 for b in coeffs)
-    return total ** (1.0 / 8)
+KINDS = ("sphere", "capsule", "box", "halfspace")  # obstacle kinds, in column order
+SELF = "self"  # the self-collision pairs' kernels
+_KERNELS = caches.cache("collocation.clearance_kernels", 32)
 
 
-def clearance_kernels(clearances, scheme, scales, n: int) -> tuple[ca.Function, ca.Function]:
-    """The point kernel ``(q_s (n,), ()) -> c / UNIT`` and the interval kernel
-    ``(interval vars, w) -> lower bounds / UNIT`` (m or 2 m rows)."""
+def clearance_kernels(model, scheme_name: str, kind: str) -> tuple[ca.Function, ca.Function]:
+    """The point kernel ``(q/q_s (n,), par) -> c / UNIT`` and the interval kernel
+    ``(interval vars, (w, par)) -> lower bounds / UNIT`` of one obstacle of ``kind``
+    (``par`` its numbers; one row per moving shape, per sub-interval) or of the self
+    pairs (``kind`` = SELF, no numbers), for ``model`` and its scheme (built once per
+    process)."""
+    return _KERNELS.get_or_make((model, scheme_name, kind),
+                                lambda: _clearance_kernels(model, scheme_name, kind))
+
+
+def _clearance_kernels(model, scheme_name: str, kind: str) -> tuple[ca.Function, ca.Function]:
+    from planner.collocation.nlp.kernels import build_kernels
+    from planner.geometry import OBSTACLE_PARAMETERS, model_geometry
+
+    ker = build_kernels(model, scheme_name)
+    scheme, scales, n = ker.scheme, ker.scales, model.n
+    geo = model_geometry(model)
+    par = ca.SX.sym("par", 0 if kind == SELF else OBSTACLE_PARAMETERS[kind])
+    if kind == SELF:
+        distance = geo.self_function()
+        weights = np.array([geo.self_weights(k, m) for k, m in geo.self_pairs])
+    else:
+        distance = geo.obstacle_function(kind)
+        weights = geo.weights[geo.moving]
+    W = ca.DM(weights.reshape(-1, n))
     qs = ca.DM(scales.q)
     zq = ca.SX.sym("zq", n)
-    empty = ca.SX.sym("none", 0)
-    point = ca.Function("plc_clear_point", [zq, empty],
-                        [clearances.function(zq * qs) / UNIT])
+    point = ca.Function(f"plc_clear_point_{kind}", [zq, par],
+                        [distance(zq * qs, par) / UNIT])
 
     def split(z):
         return z[:n] * qs, z[n:2 * n] * ca.DM(scales.qd), z[2 * n:] * ca.DM(scales.qdd)
@@ -93,30 +121,49 @@ def clearance_kernels(clearances, scheme, scales, n: int) -> tuple[ca.Function, 
     h = T * w
     u = ca.vertcat(z0, *([zm] if zm is not None else []), T, z1)
     (q0, v0, a0), (q1, v1, a1) = split(z0), split(z1)
-    am = split(zm)[2] if zm is not None else None
-    W = ca.DM(clearances.speed_weights)
     coeffs = scheme.velocity_bernstein(v0, a0, v1, a1, h)
-    c0, c1 = clearances.function(q0), clearances.function(q1)
+    c0, c1 = distance(q0, par), distance(q1, par)
     if zm is not None:
-        cm = clearances.function(split(zm)[0])
+        cm = distance(split(zm)[0], par)
         left, right = split_bernstein(coeffs)
         rows = [0.5 * (c0 + cm - ca.mtimes(W, travel_bound_expr(left, h / 2))),
                 0.5 * (cm + c1 - ca.mtimes(W, travel_bound_expr(right, h / 2)))]
     else:
         rows = [0.5 * (c0 + c1 - ca.mtimes(W, travel_bound_expr(coeffs, h)))]
-    interval = ca.Function("plc_clear_interval", [u, w], [ca.vertcat(*rows) / UNIT])
+    interval = ca.Function(f"plc_clear_interval_{kind}", [u, ca.vertcat(w, par)],
+                           [ca.vertcat(*rows) / UNIT])
     return point, interval
 
 
-def add_clearance_blocks(lay, kernels, clearances, interval_vars: np.ndarray,
-                         w_index: np.ndarray, between: bool = True) -> list[Block]:
+def clearance_groups(structure) -> list[tuple[str, int]]:
+    """(kind, copies) of the clearance kernels of ``structure``: its obstacle kinds with
+    their counts, then (SELF, 1) when the model has self pairs; empty without obstacles
+    or without anything to check."""
+    from planner.geometry import model_geometry
+
+    if not structure.obstacle_kinds:
+        return []
+    geo = model_geometry(structure.model)
+    groups = [(k, c) for k, c in structure.obstacle_kinds if geo.moving]
+    if geo.self_pairs:
+        groups.append((SELF, 1))
+    return groups
+
+
+def add_clearance_blocks(lay, structure, interval_vars: np.ndarray, w_index: np.ndarray,
+                         between: bool = True) -> list[Block]:
     """The clearance blocks of ``lay``'s NLP; appends their rows to the layout
     (``lay.ng`` grows; ``lay.clearance_rows`` maps 'node', 'mid', 'interval' to row
-    arrays of shapes (N+1, m), (N, m), (N, s m) with s sub-intervals per interval)."""
-    m, n, N = clearances.size, lay.n, lay.N
-    point, interval = clearance_kernels(clearances, kernels.scheme, kernels.scales, n)
+    arrays of shapes (N+1, m), (N, m), (N, s m) with s sub-intervals per interval,
+    columns as the module's docstring says)."""
+    n, N = lay.n, lay.N
+    groups = clearance_groups(structure)
+    kernels = {kind: clearance_kernels(structure.model, structure.scheme, kind)
+               for kind, _ in groups}
+    widths = [(kind, count, kernels[kind][0].size1_out(0)) for kind, count in groups]
+    m = sum(count * k for _, count, k in widths)
+    subs = 2 if lay.midpoints else 1
     rows: dict[str, np.ndarray] = {}
-    blocks = []
 
     def take(count: int, width: int) -> np.ndarray:
         out = lay.ng + np.arange(count * width).reshape(count, width)
@@ -124,18 +171,45 @@ def add_clearance_blocks(lay, kernels, clearances, interval_vars: np.ndarray,
         return out
 
     rows["node"] = take(N + 1, m)
-    blocks.append(Block("clear_node", point, lay.node[:, :n].T, np.zeros((0, N + 1), int),
-                        rows["node"].T))
     if lay.midpoints:
         rows["mid"] = take(N, m)
-        blocks.append(Block("clear_mid", point, lay.mid[:, :n].T, np.zeros((0, N), int),
-                            rows["mid"].T))
     if between:
-        rows["interval"] = take(N, interval.size1_out(0))
-        blocks.append(Block("clear_interval", interval, interval_vars, w_index,
-                            rows["interval"].T))
+        rows["interval"] = take(N, subs * m)
+    blocks = []
+    col = 0
+    for kind, count, k in widths:
+        point, interval = kernels[kind]
+        par = lay.p_obstacle[kind].T if kind != SELF else np.zeros((0, count), int)
+
+        var, pars, r = _copies(lay.node[:, :n].T, rows["node"], 1, par, count, k, col, m)
+        blocks.append(Block(f"clear_node_{kind}", point, var, pars, r))
+        if lay.midpoints:
+            var, pars, r = _copies(lay.mid[:, :n].T, rows["mid"], 1, par, count, k, col, m)
+            blocks.append(Block(f"clear_mid_{kind}", point, var, pars, r))
+        if between:
+            var, pars, r = _copies(interval_vars, rows["interval"], subs, par, count, k, col, m)
+            wpar = np.tile(w_index, (1, count))
+            blocks.append(Block(f"clear_interval_{kind}", interval, var,
+                                np.vstack([wpar, pars]), r))
+        col += count * k
     lay.clearance_rows = rows
     return blocks
+
+
+def _copies(places: np.ndarray, table: np.ndarray, per: int, par: np.ndarray, count: int,
+            k: int, col: int, m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Variable, parameter and row indices of the copies of one kind's kernel: one per
+    (obstacle, place), obstacle-major. ``places`` (nu, P) are the places' variables,
+    ``par`` (npar, count) each obstacle's parameter indices, and the rows are columns
+    ``col .. col + count k`` of ``table`` (P, per m), in each of its ``per``
+    sub-interval blocks of width ``m``."""
+    P = places.shape[1]
+    var = np.tile(places, (1, count))
+    pars = np.repeat(par, P, axis=1)
+    cols = [sub * m + col + np.arange(count * k) for sub in range(per)]
+    # (P, per, count, k) -> (per, k, count, P): output row sub k + r of copy o P + place
+    r = np.stack([table[:, c].reshape(P, count, k) for c in cols], axis=1)
+    return var, pars, r.transpose(1, 3, 2, 0).reshape(per * k, count * P)
 
 
 def fill_clearance_bounds(lay, margin: float, extra: np.ndarray | None,
@@ -171,5 +245,6 @@ def tighten_clearance(extra: np.ndarray, check, margin: float) -> int:
     return int(np.count_nonzero(over))
 
 
-__all__ = ["UNIT", "add_clearance_blocks", "clearance_kernels", "fill_clearance_bounds",
-           "tighten_clearance", "velocity_bound_expr"]
+__all__ = ["KINDS", "SELF", "UNIT", "add_clearance_blocks", "clearance_groups",
+           "clearance_kernels", "fill_clearance_bounds", "split_bernstein",
+           "tighten_clearance", "travel_bound_expr"]

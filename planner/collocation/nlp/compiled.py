@@ -88,13 +88,17 @@ def library(model: RobotModel, scheme: str) -> tuple[Path | None, str]:
 
 
 def _compile(model: RobotModel, scheme: str, target: Path) -> None:
+    ker = build_kernels(model, scheme)
+    _compile_functions([getattr(ker, name) for name in NAMES], target)
+
+
+def _compile_functions(functions: list[ca.Function], target: Path) -> None:
+    """Compile ``functions`` with their derivatives into the library ``target``."""
     compiler = os.environ.get("CC", "gcc")
     if shutil.which(compiler) is None:
         raise OSError(f"no C compiler {compiler!r}")
-    ker = build_kernels(model, scheme)
     cg = ca.CodeGenerator("plc_kernels.c", {"with_header": False})
-    for name in NAMES:
-        f = getattr(ker, name)
+    for f in functions:
         der = local_derivatives(f)
         for g in (f, der.jac, der.hess):
             cg.add(g)
@@ -121,6 +125,65 @@ def compiled_kernel(model: RobotModel, scheme: str, name: str
     key = (model, scheme, name)
     if key not in _LOADED:
         f = getattr(build_kernels(model, scheme), name)
+        der = local_derivatives(f)
+        try:
+            ext = [ca.external(g.name(), str(path)) for g in (f, der.jac, der.hess)]
+        except RuntimeError:
+            return None
+        _LOADED[key] = (ext[0], LocalDerivatives(ext[1], der.jac_rows, der.jac_cols,
+                                                 ext[2], der.hess_rows, der.hess_cols))
+    return _LOADED[key]
+
+
+# What the clearance kernels are written from, besides _SOURCES.
+_CLEARANCE_SOURCES = ("planner.collocation.nlp.clearance", "planner.geometry.distance",
+                      "planner.geometry.clearance", "planner.geometry.bound",
+                      "planner.geometry.skeleton", "planner.geometry.model_shapes",
+                      "planner.geometry.shapes")
+
+
+@caches.memoize("collocation.clearance_library", 32)
+def clearance_library(model: RobotModel, scheme: str, kind: str) -> Path | None:
+    """The shared library of the clearance kernels of one obstacle kind (or the self
+    pairs) for ``model`` and ``scheme``, compiled now if missing (a few seconds, once
+    per model and kind); None when compiling is off or fails (the NLP then evaluates
+    the SX kernels)."""
+    import importlib
+
+    from planner.collocation.nlp.clearance import clearance_kernels
+
+    if not enabled():
+        return None
+    sources = [Path(importlib.import_module(m).__file__).read_text(encoding="utf-8")
+               for m in _CLEARANCE_SOURCES]
+    digest = hashlib.sha256("\n".join([_digest(model, scheme), kind, *sources]).encode()
+                            ).hexdigest()[:20]
+    target = cache_dir() / f"plc_clear_{kind}_{digest}.so"
+    if target.exists():
+        return target
+    _tell(f"compiling the {kind} clearance kernels of {model.name} ({scheme}), once per model")
+    try:
+        _compile_functions(list(clearance_kernels(model, scheme, kind)), target)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    finally:
+        _tell("")
+    return target
+
+
+def compiled_clearance(model: RobotModel, scheme: str, kind: str, which: str
+                       ) -> tuple[ca.Function, LocalDerivatives] | None:
+    """The compiled 'point' or 'interval' clearance kernel of ``kind`` with its
+    derivatives (same signatures and nonzero patterns as the SX ones), or None."""
+    from planner.collocation.nlp.clearance import clearance_kernels
+
+    path = clearance_library(model, scheme, kind)
+    if path is None:
+        return None
+    key = (model, scheme, kind, which)
+    if key not in _LOADED:
+        point, interval = clearance_kernels(model, scheme, kind)
+        f = point if which == "point" else interval
         der = local_derivatives(f)
         try:
             ext = [ca.external(g.name(), str(path)) for g in (f, der.jac, der.hess)]

@@ -15,8 +15,7 @@ uniform by default) summing to one.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -42,10 +41,10 @@ class Structure:
         regularized: whether the smoothing term of the objective is present.
         interior: whether the interior bounds (inner Bernstein coefficients of each
             interval's velocity, acceleration and effort) are constraints.
-        obstacles: the obstacles (constants of the NLP's clearance rows; empty: none).
+        obstacle_kinds: (kind, count) of the obstacles, in the order of
+            :data:`planner.collocation.nlp.clearance.KINDS` (empty: none); the obstacles'
+            numbers are parameters, set per solve.
         clearance_between: whether the clearance bound between points is a constraint.
-        clearances: the problem's :class:`~planner.geometry.Clearances` (not part of the
-            key: it follows from the model and the obstacles).
     """
 
     model: RobotModel
@@ -55,9 +54,8 @@ class Structure:
     targets: tuple[str, ...]
     regularized: bool = False
     interior: bool = True
-    obstacles: tuple = ()
+    obstacle_kinds: tuple[tuple[str, int], ...] = ()
     clearance_between: bool = True
-    clearances: Any = field(default=None, compare=False, hash=False, repr=False)
 
     @property
     def intervals(self) -> int:
@@ -82,13 +80,13 @@ def split_intervals(total: int, phases: int) -> tuple[int, ...]:
 
 def structure_of(problem: Problem) -> Structure:
     """The structure of ``problem`` (its settings: :mod:`planner.collocation.settings`)."""
-    from planner.geometry.model_shapes import problem_clearances  # geometry sits above
+    from planner.collocation.nlp.clearance import KINDS
+    from planner.geometry import obstacle_kind  # geometry sits above
 
     targets = tuple(target_kind(t) for t in (*problem.via, problem.goal))
     kind = problem.objective.kind
-    clear = problem_clearances(problem)
-    if clear is not None and clear.size == 0:
-        clear = None
+    kinds = [obstacle_kind(o) for o in problem.obstacles]
+    counts = tuple((k, kinds.count(k)) for k in KINDS if k in kinds)
     return Structure(
         model=problem.robot.model,
         scheme=problem.collocation.scheme,
@@ -97,9 +95,8 @@ def structure_of(problem: Problem) -> Structure:
         targets=targets,
         regularized=kind == "minimum_time" and setting(problem, "regularization") > 0,
         interior=setting(problem, "interior_bounds"),
-        obstacles=tuple(problem.obstacles) if clear is not None else (),
+        obstacle_kinds=counts,
         clearance_between=bool(setting(problem, "clearance_between_points")),
-        clearances=clear,
     )
 
 
@@ -131,6 +128,8 @@ class Layout:
         row_duration: the row of the duration sum, or None.
         p_w, p_inv_effort2, p_weights, p_reg: parameter indices.
         p_target: list of (TOOL_PARAMS,) parameter indices (None for joint targets).
+        p_obstacle: by obstacle kind, (count, size) parameter indices of each obstacle's
+            numbers (:func:`planner.geometry.obstacle_parameters`).
     """
 
     def __init__(self, s: Structure, defects_per_interval: int, midpoints: bool,
@@ -199,6 +198,14 @@ class Layout:
             else:
                 self.p_target.append(par + np.arange(TOOL_PARAMS))
                 par += TOOL_PARAMS
+        self.p_obstacle: dict[str, np.ndarray] = {}
+        if s.obstacle_kinds:
+            from planner.geometry import OBSTACLE_PARAMETERS
+
+            for kind, count in s.obstacle_kinds:
+                size = OBSTACLE_PARAMETERS[kind]
+                self.p_obstacle[kind] = par + np.arange(count * size).reshape(count, size)
+                par += count * size
         self.np = par
 
     def target_node(self, i: int) -> int:

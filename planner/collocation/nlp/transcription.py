@@ -30,7 +30,7 @@ import numpy as np
 from planner import caches
 from planner.collocation.nlp.blocks import AssembledNLP, Block, assemble
 from planner.collocation.nlp.clearance import add_clearance_blocks
-from planner.collocation.nlp.compiled import compiled_kernel, library
+from planner.collocation.nlp.compiled import compiled_clearance, compiled_kernel, library
 from planner.collocation.nlp.kernels import Kernels, build_kernels
 from planner.collocation.nlp.structure import Layout, Structure
 
@@ -119,9 +119,9 @@ def _build(s: Structure) -> BuiltNLP:
         fun = kernels.tool if kind == "tool" else kernels.tool_axis
         par = lay.p_target[i][: fun.size1_in(1)][:, None]
         blocks.append(Block(f"target{i}", fun, qvars, par, lay.rows_target[i][:, None]))
-    if s.clearances is not None:
-        blocks += add_clearance_blocks(lay, kernels, s.clearances, interval_vars, w,
-                                       between=s.clearance_between)
+    clearance_blocks = add_clearance_blocks(lay, s, interval_vars, w,
+                                            between=s.clearance_between)
+    blocks += clearance_blocks
     if P > 1:
         blocks.append(Block("duration", _linear("plc_duration", P), lay.t[:, None],
                             np.zeros((0, 1), int), np.array([[lay.row_duration]])))
@@ -131,6 +131,12 @@ def _build(s: Structure) -> BuiltNLP:
     for b in blocks:
         kname = kernel_of.get(b.name)
         fast = compiled_kernel(s.model, s.scheme, kname) if kname else None
+        if fast is not None:
+            replace[b.name] = fast
+    for b in clearance_blocks:  # named clear_{node,mid,interval}_{kind}
+        place, kind = b.name.split("_", 2)[1:]
+        fast = compiled_clearance(s.model, s.scheme, kind, "interval" if place == "interval"
+                                  else "point")
         if fast is not None:
             replace[b.name] = fast
     nlp = assemble(blocks, lay.nx, lay.np, lay.ng, replace=replace)
