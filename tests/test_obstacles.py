@@ -254,3 +254,56 @@ def test_no_collision_free_path_found_is_exit_3_naming_the_blocking_pair(monkeyp
     assert main(["plan", str(PILLAR), "--out",
                  str(tmp_path / "out"), "--quiet"]) == 3
     assert not (tmp_path / "out" / "trajectory.csv").exists()
+
+
+def test_the_nlp_clearance_rows_agree_with_coal_for_every_obstacle_kind():
+    """The NLP takes the obstacles as parameters, one kernel per kind: its clearance rows
+    at every node, for a sphere, a capsule, a rotated box and a half-space (and the self
+    pairs), are the coal distances of the DH capsules (numpy frames), lowered by at most
+    the smoothing gap; moving an obstacle keeps the built NLP."""
+    from planner.collocation.bounds import PointFactors, numeric_nlp, uniform_fractions
+    from planner.collocation.nlp import build_nlp, structure_of
+    from planner.collocation.nlp.clearance import KINDS, UNIT
+    from planner.geometry import (
+        Box,
+        model_geometry,
+        obstacle_kind,
+        smoothing_gap,
+    )
+
+    p = load_scenario(ROOT / "scenarios" / "reference.yaml")
+    obstacles = (HalfSpace((0.0, 0.0, -0.7), (0.1, 0.0, 1.0), name="floor"),
+                 Sphere((0.4, 0.3, 0.3), 0.05, name="ball"),
+                 Box.from_rpy((0.3, -0.4, 0.2), (0.1, 0.2, 0.3), (0.3, -0.2, 0.5), name="box"),
+                 Capsule((0.5, 0.0, 0.0), (0.5, 0.1, 0.6), 0.03, name="pillar"),
+                 Sphere((-0.3, 0.2, 0.5), 0.08, name="ball2"))
+    p = dataclasses.replace(p, collocation=dataclasses.replace(p.collocation, intervals=6),
+                            obstacles=obstacles)
+    built = build_nlp(structure_of(p))
+    lay, scales = built.layout, built.kernels.scales
+    rng = np.random.default_rng(3)
+    model = p.robot.model
+    Q = model.lower() + rng.uniform(size=(lay.N + 1, model.n)) * (model.upper() - model.lower())
+    x = np.zeros(lay.nx)
+    x[lay.node[:, :model.n]] = Q / scales.q
+    x[lay.t_interval] = 1.0
+    num = numeric_nlp(p, built, factors=PointFactors.ones(lay), fractions=uniform_fractions(lay),
+                      phase_guess=np.ones(lay.P), regularization=0.0)
+    g = np.array(built.nlp.jac_g(x, num.p)[0]).ravel()
+    got = g[lay.clearance_rows["node"]] * UNIT  # (N+1, m)
+    geo = model_geometry(model)
+    shapes = model_link_shapes(model)
+    order = [o for kind in KINDS for o in obstacles if obstacle_kind(o) == kind]
+    for i, q in enumerate(Q):
+        caps = [c for c, _ in link_capsules(model, shapes, q)]
+        want = [reference_distance(caps[k], o) for o in order for k in geo.moving]
+        want += [reference_distance(caps[k], caps[m]) for k, m in geo.self_pairs]
+        gaps = [smoothing_gap(obstacle_kind(o), geo.smoothing) for o in order
+                for _ in geo.moving]
+        gaps += [smoothing_gap("capsule", geo.smoothing)] * len(geo.self_pairs)
+        assert got[i].shape == (len(want),)
+        assert np.all(got[i] <= np.array(want) + 1e-9), (got[i], want)
+        assert np.all(got[i] >= np.array(want) - np.array(gaps) - 1e-9), (got[i], want)
+    moved = dataclasses.replace(p, obstacles=(obstacles[0], Sphere((0.1, 0.5, 0.2), 0.02),
+                                              *obstacles[2:]))
+    assert build_nlp(structure_of(moved)) is built

@@ -6,16 +6,16 @@ guess (:func:`~planner.collocation.guess.default_guess`) keeps the clearance mar
 every one of its dense samples it is used as it is. Otherwise each phase (start, via
 points, goal in joint space) gets a certified collision-free joint path from
 :func:`planner.geometry.find_path` (RRT-Connect with shortcuts, every edge certified),
-timed as rest-to-rest quintics along its straight pieces (so the guess follows the
-certified edges exactly), and that is the guess.
+followed exactly (the certified edges) and timed as one rest-to-rest quintic in its
+length (:func:`path_motion`), and that is the guess.
 
 An obstacle can often be passed on either side, and the two ways lead to different
 local optima. The search is repeated with further seeds (:data:`SEEDS` in all); every
 path that differs from those already tried (by more than :data:`DISTINCT` in the
-joint-range-scaled maximum distance between the paths resampled by arc length) is
-solved, and the successful plan with the lowest objective is kept. A phase with no
-collision-free path found is a failed result (status infeasible) naming the pair that
-blocks it.
+joint-range-scaled maximum distance between the paths resampled by arc length) is a
+way around, ranked by a cheap solve and solved in full from the best
+(:func:`solve_avoiding`). A phase with no collision-free path found is a failed result
+(status infeasible) naming the pair that blocks it.
 """
 
 from __future__ import annotations
@@ -194,7 +194,7 @@ def solve_avoiding(problem: Problem, *,
         spent += att.iterations
         value = first.objective_value(att.solution) if att.success else np.inf
         ranked.append((value, k, first))
-    ranked.sort(key=lambda r: (r[0], r[1]))
+    ranked = _distinct(sorted(ranked, key=lambda r: (r[0], r[1])), problem)
     best_value = ranked[0][0]
     best, tried = None, []
     for value, k, first in ranked:
@@ -221,13 +221,32 @@ def solve_avoiding(problem: Problem, *,
         chosen.notes.append(
             f"avoidance: {len(motions)} ways around the obstacles (objectives with the "
             f"clearance at the points only: {values}); {len(tried)} solved in full, the "
-            "best kept")
+            "best kept" + ("" if len(ranked) == len(motions) else
+                           f" ({len(motions) - len(ranked)} led to the same solution)"))
     if len(tried) > 1:
         chosen.solve_time = sum(r.solve_time for r in tried)
     return chosen
 
 
 RANK_GAP = 0.01  # ways within this fraction of the best points-only objective are solved
+SAME_SOLUTION = 1e-3  # scaled joint distance below which two solutions are one way
+
+
+def _distinct(ranked: list, problem: Problem) -> list:
+    """``ranked`` without the ways whose points-only solution is that of a way before
+    them (two different paths often lead to the same local optimum)."""
+    model = problem.robot.model
+    span = np.maximum(model.upper() - model.lower(), 1e-9)
+    kept = []
+    for entry in ranked:
+        value, _, solve = entry
+        if np.isfinite(value):
+            q = solve.attempts[-1].solution.q / span
+            if any(np.isfinite(v) and np.max(np.abs(q - s.attempts[-1].solution.q / span))
+                   < SAME_SOLUTION for v, _, s in kept):
+                continue
+        kept.append(entry)
+    return kept
 
 
 __all__ = ["avoidance_guesses", "guess_is_free", "path_motion", "solve_avoiding"]
