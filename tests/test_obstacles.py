@@ -173,6 +173,33 @@ def test_retime_refuses_a_colliding_path():
     assert "s = " in result.message and "joint positions" in result.message
 
 
+def test_retime_certifies_the_path_between_its_samples(monkeypatch):
+    """With two samples per waypoint segment, a small ball at a point of the path that
+    no sample hits is missed by the samples; the certified bound between them is not
+    met there, its halving finds the collision, and the path is refused. A ball well
+    clear of the path passes the same certification."""
+    import planner.retime.clearance as rc
+    from planner.retime.path import build_path
+
+    p = load_scenario(ROOT / "scenarios" / "retime.yaml")
+    wp = np.vstack([p.start.positions, *p.path, p.goal.positions])
+    path, _ = build_path(wp, p.limits, p.robot.joint_names)
+    monkeypatch.setattr(rc, "PER_SEGMENT", 2)
+    s_hit = 0.5 * (path.knots[1] + path.knots[2]) + 0.13 * (path.knots[2] - path.knots[1])
+    tip = np.array(p.robot.fk(path(np.array([s_hit]))[0])[:3, 3])
+    ball = Sphere(tip, 0.01, name="ball")
+    grid = np.unique(np.concatenate([np.linspace(a, b, 3) for a, b in
+                                     zip(path.knots[:-1], path.knots[1:], strict=True)]))
+    clear = dataclasses.replace(p, obstacles=(ball,))
+    from planner.geometry import problem_clearances
+
+    assert problem_clearances(clear).batch(path(grid)).min() >= p.clearance  # missed
+    message = rc.path_clearance_failure(clear, path)
+    assert message.startswith("the path collides") and "obstacle 'ball'" in message
+    far = dataclasses.replace(p, obstacles=(Sphere((-0.6, -0.6, 1.2), 0.05, name="far"),))
+    assert rc.path_clearance_failure(far, path) == ""
+
+
 def test_a_start_in_collision_is_an_input_error(tmp_path):
     body = (f"robot: {ROOT / 'models' / 'chula2.yaml'}\n"
             "start: {positions: [0, 0, 0, 0, 0]}\n"

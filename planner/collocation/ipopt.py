@@ -82,9 +82,12 @@ WARM_OPTIONS = {
 # parameter. From IPOPT's usual start (barrier 1e-2, the point pushed 1 % into its
 # bounds) it retraces that path: 100 to 200 iterations where 10 to 30 suffice from a
 # small barrier (measured on the obstacle benchmark's ball, 30 -> 31 intervals: 207
-# iterations at 1e-2, 21 at 1e-4, 8 at 1e-6).
+# iterations at 1e-2, 21 at 1e-4, 8 at 1e-6). The same start serves a solve from a
+# nearby problem's solution (the avoidance's points-only solve); over the benchmark's
+# balls, the thin pin, the pillar and the two shipped obstacle scenarios 1e-4 took the
+# fewest iterations in all (1197, against 1787 at 1e-5 and 2232 from the cold start).
 NEAR_OPTIONS = {
-    "ipopt.mu_init": 1e-5,
+    "ipopt.mu_init": 1e-4,
     "ipopt.bound_push": 1e-6,
     "ipopt.bound_frac": 1e-6,
 }
