@@ -17,4 +17,4 @@ limits: {velocity_scale: 0.8, effort_scale: 0.9}
 collocation: {scheme: hermite_simpson, intervals: 60}
 output: {rate: 100}
 obstacles:
-  - {center: [0.40, 0.05, 0.05], radius: 0.05}   # drawn in the animation only
+  - {center: [0.40, 0.05, 0.05], radius: 0.05}   # a ball between pick and place: avoided

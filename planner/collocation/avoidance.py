@@ -21,6 +21,7 @@ way around, ranked by a cheap solve and solved in full from the best
 from __future__ import annotations
 
 import dataclasses
+import re
 from collections.abc import Callable
 
 import numpy as np
@@ -215,6 +216,9 @@ def solve_avoiding(problem: Problem, *,
             best = result
     chosen = best if best is not None else tried[0]
     chosen.iterations += spent
+    if chosen.success:  # the message counts the points-only solves too
+        chosen.message = re.sub(r"\d+ IPOPT iterations", f"{chosen.iterations} IPOPT "
+                                "iterations", chosen.message, count=1)
     if len(motions) > 1:
         values = ", ".join(f"{v:.4g}" if np.isfinite(v) else "failed"
                            for v, _, _ in sorted(ranked, key=lambda r: r[1]))

@@ -90,6 +90,10 @@ NEAR_OPTIONS = {
     "ipopt.mu_init": 1e-4,
     "ipopt.bound_push": 1e-6,
     "ipopt.bound_frac": 1e-6,
+    # From near the optimum IPOPT meets its optimality tolerance within a few iterations,
+    # before the equations are met as tightly as a long cold solve ends up meeting them
+    # (pick_and_place: defects of 1.9e-6 against the certificate's 1e-6): ask for that.
+    "ipopt.constr_viol_tol": 1e-8,
 }
 
 _LOG_DIR: list[Path] = []
