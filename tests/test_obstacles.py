@@ -334,3 +334,52 @@ def test_the_nlp_clearance_rows_agree_with_coal_for_every_obstacle_kind():
     moved = dataclasses.replace(p, obstacles=(obstacles[0], Sphere((0.1, 0.5, 0.2), 0.02),
                                               *obstacles[2:]))
     assert build_nlp(structure_of(moved)) is built
+
+
+@pytest.mark.parametrize("kind", ["sphere", "capsule"])
+def test_the_interval_rows_bound_the_clearance_on_every_piece(kind):
+    """The NLP's interval kernel (the bound between points) is at most the smallest
+    clearance sampled along the scheme's own interpolant on each piece of the interval,
+    on seeded random Hermite–Simpson intervals that satisfy the scheme's equations."""
+    from planner.collocation.nlp.clearance import UNIT, clearance_kernels
+    from planner.collocation.nlp.kernels import build_kernels
+    from planner.collocation.schemes.hermite_simpson import HermiteSimpson
+    from planner.geometry import model_geometry, obstacle_parameters
+
+    model = load_scenario(ROOT / "scenarios" / "reference.yaml").robot.model
+    scales = build_kernels(model, "hermite_simpson").scales
+    _, interval = clearance_kernels(model, "hermite_simpson", kind)
+    geo = model_geometry(model)
+    distance = geo.obstacle_function(kind)
+    obstacle = (Sphere((0.45, 0.2, 0.35), 0.05) if kind == "sphere"
+                else Capsule((0.5, 0.3, 0.0), (0.5, 0.3, 0.7), 0.03))
+    par = obstacle_parameters(obstacle)
+    scheme, n, k = HermiteSimpson(), model.n, len(geo.moving)
+    rng = np.random.default_rng(11)
+    gaps = []
+    for _ in range(20):
+        h = rng.uniform(0.02, 0.2)
+        q0 = model.lower() + rng.uniform(size=n) * (model.upper() - model.lower())
+        v0 = rng.normal(scale=1.0, size=n)
+        a0, am, a1 = (rng.normal(scale=10.0, size=n) for _ in range(3))
+        acc = scheme.acceleration_coefficients(a0, am, a1, h)
+
+        def state(t, q0=q0, v0=v0, acc=acc):
+            q = q0 + v0 * t + sum(c * t ** (j + 2) / ((j + 1) * (j + 2))
+                                  for j, c in enumerate(acc))
+            v = v0 + sum(c * t ** (j + 1) / (j + 1) for j, c in enumerate(acc))
+            return q, v
+
+        (qm, vm), (q1, v1) = state(h / 2), state(h)
+        z = [np.concatenate([q / scales.q, v / scales.qd, a / scales.qdd])
+             for q, v, a in ((q0, v0, a0), (qm, vm, am), (q1, v1, a1))]
+        u = np.concatenate([z[0], z[1], [h], z[2]])
+        bound = np.array(interval(u, np.concatenate([[1.0], par]))).ravel() * UNIT
+        pieces = len(bound) // k
+        for i in range(pieces):
+            t = np.linspace(i * h / pieces, (i + 1) * h / pieces, 101)
+            sampled = np.array([np.array(distance(state(x)[0], par)).ravel() for x in t])
+            smallest = sampled.min(axis=0)
+            assert np.all(bound[i * k:(i + 1) * k] <= smallest + 1e-9)
+            gaps.append(smallest - bound[i * k:(i + 1) * k])
+    assert np.median(gaps) < 0.05  # a bound, not a vacuous one: within a few cm

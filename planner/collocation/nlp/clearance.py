@@ -8,10 +8,10 @@ added, their rows after every other row of the NLP:
 
 - ``clear_node`` / ``clear_mid``: ``c(q) / UNIT`` at every node and (Hermite–Simpson)
   midpoint, bounded below by the margin;
-- ``clear_interval``: on every interval, for each of its sub-intervals between
-  consecutive collocation points (two for Hermite–Simpson: node–midpoint and
-  midpoint–node, each of length h/2; one for trapezoidal), the lower bound of the
-  clearance over the sub-interval
+- ``clear_interval``: on every interval, for each of its pieces (:data:`PIECES`: two
+  or four equal pieces for Hermite–Simpson, whose ends are the nodes, the midpoint and
+  the interpolant's positions at the quarter points; half as many for trapezoidal), the
+  lower bound of the clearance over the piece
 
   .. math:: \underline c = \tfrac12 \left(c_0 + c_1 - W \, D\right), \qquad
             D_i \ge \int_{sub} |\dot q_i| \, dt,
@@ -22,7 +22,7 @@ added, their rows after every other row of the NLP:
   more than the travel to that end, and the two cones meet no lower than the bound).
   ``D_i`` bounds the travel of joint i along the scheme's own interpolant: its velocity
   is a polynomial with Bernstein coefficients ``b_k`` (``Scheme.velocity_bernstein``,
-  split at the midpoint by de Casteljau's rule for Hermite–Simpson), and since
+  split for each piece by de Casteljau's rule), and since
   ``|sum_k b_k B_k| <= sum_k |b_k| B_k`` and each of the K basis polynomials integrates
   to ``s / K``, ``D_i = s / K sum_k sqrt(b_k^2 + e^2)`` (``e`` = VELOCITY_FLOOR: a
   smooth upper bound of ``|b_k|`` with exact derivatives). Requiring it on every
@@ -78,6 +78,12 @@ def travel_bound_expr(coeffs: list, length):
 
 
 KINDS = ("sphere", "capsule", "box", "halfspace")  # obstacle kinds, in column order
+# Pieces each interval is cut into for the bound, per kernel (a power of two, at least 2
+# with midpoints): more pieces, a tighter bound (the extra clearance asked at the points
+# halves with each doubling) but a larger kernel. Four for the cheap distances; two
+# (node to midpoint to node) for the others, whose kernels' C code would otherwise take
+# minutes to compile.
+PIECES = {"sphere": 4, "halfspace": 4, "capsule": 2, "box": 2, "self": 2}
 SELF = "self"  # the self-collision pairs' kernels
 _KERNELS = caches.cache("collocation.clearance_kernels", 32)
 
@@ -121,15 +127,29 @@ def _clearance_kernels(model, scheme_name: str, kind: str) -> tuple[ca.Function,
     h = T * w
     u = ca.vertcat(z0, *([zm] if zm is not None else []), T, z1)
     (q0, v0, a0), (q1, v1, a1) = split(z0), split(z1)
-    coeffs = scheme.velocity_bernstein(v0, a0, v1, a1, h)
-    c0, c1 = distance(q0, par), distance(q1, par)
-    if zm is not None:
-        cm = distance(split(zm)[0], par)
-        left, right = split_bernstein(coeffs)
-        rows = [0.5 * (c0 + cm - ca.mtimes(W, travel_bound_expr(left, h / 2))),
-                0.5 * (cm + c1 - ca.mtimes(W, travel_bound_expr(right, h / 2)))]
-    else:
-        rows = [0.5 * (c0 + c1 - ca.mtimes(W, travel_bound_expr(coeffs, h)))]
+    am = split(zm)[2] if zm is not None else None
+    pieces = PIECES[kind] if scheme.midpoints else max(PIECES[kind] // 2, 1)
+    # the clearance at the pieces' ends: the nodes', the midpoint's (its variables), and
+    # in between the interpolant's positions (the double integral of its acceleration)
+    acc = scheme.acceleration_coefficients(a0, am, a1, h)
+    ends = []
+    for i in range(pieces + 1):
+        if i == 0:
+            q = q0
+        elif i == pieces:
+            q = q1
+        elif zm is not None and 2 * i == pieces:
+            q = split(zm)[0]
+        else:
+            tau = h * i / pieces
+            q = q0 + v0 * tau + sum(c * tau ** (j + 2) / ((j + 1) * (j + 2))
+                                    for j, c in enumerate(acc))
+        ends.append(distance(q, par))
+    coeffs = [scheme.velocity_bernstein(v0, a0, v1, a1, h)]
+    while len(coeffs) < pieces:
+        coeffs = [half for c in coeffs for half in split_bernstein(c)]
+    rows = [0.5 * (ends[i] + ends[i + 1] - ca.mtimes(W, travel_bound_expr(coeffs[i], h / pieces)))
+            for i in range(pieces)]
     interval = ca.Function(f"plc_clear_interval_{kind}", [u, ca.vertcat(w, par)],
                            [ca.vertcat(*rows) / UNIT])
     return point, interval
@@ -154,15 +174,14 @@ def add_clearance_blocks(lay, structure, interval_vars: np.ndarray, w_index: np.
                          between: bool = True) -> list[Block]:
     """The clearance blocks of ``lay``'s NLP; appends their rows to the layout
     (``lay.ng`` grows; ``lay.clearance_rows`` maps 'node', 'mid', 'interval' to row
-    arrays of shapes (N+1, m), (N, m), (N, s m) with s sub-intervals per interval,
-    columns as the module's docstring says)."""
+    arrays of shapes (N+1, m), (N, m), (N, w): the interval rows are, kernel after
+    kernel, its pieces times its columns; columns as the module's docstring says)."""
     n, N = lay.n, lay.N
     groups = clearance_groups(structure)
     kernels = {kind: clearance_kernels(structure.model, structure.scheme, kind)
                for kind, _ in groups}
     widths = [(kind, count, kernels[kind][0].size1_out(0)) for kind, count in groups]
     m = sum(count * k for _, count, k in widths)
-    subs = 2 if lay.midpoints else 1
     rows: dict[str, np.ndarray] = {}
 
     def take(count: int, width: int) -> np.ndarray:
@@ -173,8 +192,7 @@ def add_clearance_blocks(lay, structure, interval_vars: np.ndarray, w_index: np.
     rows["node"] = take(N + 1, m)
     if lay.midpoints:
         rows["mid"] = take(N, m)
-    if between:
-        rows["interval"] = take(N, subs * m)
+    tables = []
     blocks = []
     col = 0
     for kind, count, k in widths:
@@ -187,11 +205,16 @@ def add_clearance_blocks(lay, structure, interval_vars: np.ndarray, w_index: np.
             var, pars, r = _copies(lay.mid[:, :n].T, rows["mid"], 1, par, count, k, col, m)
             blocks.append(Block(f"clear_mid_{kind}", point, var, pars, r))
         if between:
-            var, pars, r = _copies(interval_vars, rows["interval"], subs, par, count, k, col, m)
+            subs = interval.size1_out(0) // k
+            tables.append(take(N, subs * count * k))
+            var, pars, r = _copies(interval_vars, tables[-1], subs, par, count, k, 0,
+                                   count * k)
             wpar = np.tile(w_index, (1, count))
             blocks.append(Block(f"clear_interval_{kind}", interval, var,
                                 np.vstack([wpar, pars]), r))
         col += count * k
+    if between:
+        rows["interval"] = np.hstack(tables) if tables else np.zeros((N, 0), int)
     lay.clearance_rows = rows
     return blocks
 

@@ -14,6 +14,7 @@ virtual machine instead (slower, same numbers).
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import os
@@ -135,6 +136,23 @@ def compiled_kernel(model: RobotModel, scheme: str, name: str
     return _LOADED[key]
 
 
+# Clearance kernels whose C code (with their derivatives) is longer than this are
+# evaluated by CasADi's virtual machine instead: a box's is about 10 MB and takes gcc
+# 1 minute at -O0 and 4 at -O1 on this project's 2-core machines, where a sphere's
+# takes seconds (the box's Hessian holds the smooth minimum over 28 candidate pairs).
+CLEARANCE_SOURCE_LIMIT = 4_000_000  # [bytes]
+
+
+def _source_size(functions: list[ca.Function]) -> int:
+    """Length of the C code of ``functions`` and their derivatives."""
+    cg = ca.CodeGenerator("plc_size.c", {"with_header": False})
+    for f in functions:
+        der = local_derivatives(f)
+        for g in (f, der.jac, der.hess):
+            cg.add(g)
+    return len(cg.dump())
+
+
 # What the clearance kernels are written from, besides _SOURCES.
 _CLEARANCE_SOURCES = ("planner.collocation.nlp.clearance", "planner.geometry.distance",
                       "planner.geometry.clearance", "planner.geometry.bound",
@@ -159,11 +177,20 @@ def clearance_library(model: RobotModel, scheme: str, kind: str) -> Path | None:
     digest = hashlib.sha256("\n".join([_digest(model, scheme), kind, *sources]).encode()
                             ).hexdigest()[:20]
     target = cache_dir() / f"plc_clear_{kind}_{digest}.so"
+    too_long = target.with_suffix(".vm")  # marks a library not worth compiling
     if target.exists():
         return target
+    if too_long.exists():
+        return None
+    functions = list(clearance_kernels(model, scheme, kind))
+    if _source_size(functions) > CLEARANCE_SOURCE_LIMIT:
+        with contextlib.suppress(OSError):
+            too_long.parent.mkdir(parents=True, exist_ok=True)
+            too_long.write_text("evaluated by CasADi's virtual machine: C code too long\n")
+        return None
     _tell(f"compiling the {kind} clearance kernels of {model.name} ({scheme}), once per model")
     try:
-        _compile_functions(list(clearance_kernels(model, scheme, kind)), target)
+        _compile_functions(functions, target)
     except (OSError, subprocess.SubprocessError):
         return None
     finally:
