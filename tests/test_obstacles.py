@@ -28,7 +28,8 @@ from tests.geometry_reference import coal_geometry
 
 ROOT = Path(__file__).resolve().parents[1]
 AVOIDING = ["fixture", "puma_wall"]  # shipped scenarios that need avoidance
-# the pillar (benchmarks/scenarios/pillar.yaml) is planned in benchmarks only: minutes
+# the pillar (benchmarks/scenarios/pillar.yaml) is planned in bench_obstacles (9 to 18 s a
+# plan, and every shipped scenario is planned by several tests): here only its path search
 PILLAR = ROOT / "benchmarks" / "scenarios" / "pillar.yaml"
 INTERVALS = 24
 _PLANS: dict = {}
