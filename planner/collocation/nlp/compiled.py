@@ -21,6 +21,7 @@ import os
 import shutil
 import subprocess
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 import casadi as ca
@@ -123,9 +124,17 @@ def compiled_kernel(model: RobotModel, scheme: str, name: str
     path, _ = library(model, scheme)
     if path is None:
         return None
-    key = (model, scheme, name)
+    return _loaded((model, scheme, name), path,
+                   lambda: getattr(build_kernels(model, scheme), name))
+
+
+def _loaded(key: tuple, path: Path, make: Callable[[], ca.Function]
+            ) -> tuple[ca.Function, LocalDerivatives] | None:
+    """The kernel ``make()`` and its derivatives from the library ``path`` (loaded once
+    per ``key``; same signatures and nonzero patterns as the SX ones), or None when the
+    library lacks them."""
     if key not in _LOADED:
-        f = getattr(build_kernels(model, scheme), name)
+        f = make()
         der = local_derivatives(f)
         try:
             ext = [ca.external(g.name(), str(path)) for g in (f, der.jac, der.hess)]
@@ -207,15 +216,6 @@ def compiled_clearance(model: RobotModel, scheme: str, kind: str, which: str
     path = clearance_library(model, scheme, kind)
     if path is None:
         return None
-    key = (model, scheme, kind, which)
-    if key not in _LOADED:
-        point, interval = clearance_kernels(model, scheme, kind)
-        f = point if which == "point" else interval
-        der = local_derivatives(f)
-        try:
-            ext = [ca.external(g.name(), str(path)) for g in (f, der.jac, der.hess)]
-        except RuntimeError:
-            return None
-        _LOADED[key] = (ext[0], LocalDerivatives(ext[1], der.jac_rows, der.jac_cols,
-                                                 ext[2], der.hess_rows, der.hess_cols))
-    return _LOADED[key]
+    which_of = {"point": 0, "interval": 1}[which]
+    return _loaded((model, scheme, kind, which), path,
+                   lambda: clearance_kernels(model, scheme, kind)[which_of])
