@@ -130,8 +130,8 @@ def _clearance_kernels(model, scheme_name: str, kind: str) -> tuple[ca.Function,
     am = split(zm)[2] if zm is not None else None
     pieces = PIECES[kind] if scheme.midpoints else max(PIECES[kind] // 2, 1)
     # the clearance at the pieces' ends: the nodes', the midpoint's (its variables), and
-    # in between the interpolant's positions (the double integral of its acceleration)
-    acc = scheme.acceleration_coefficients(a0, am, a1, h)
+    # in between the interpolant's positions
+    position = scheme.position_coefficients(q0, v0, a0, am, a1, h)
     ends = []
     for i in range(pieces + 1):
         if i == 0:
@@ -142,8 +142,7 @@ def _clearance_kernels(model, scheme_name: str, kind: str) -> tuple[ca.Function,
             q = split(zm)[0]
         else:
             tau = h * i / pieces
-            q = q0 + v0 * tau + sum(c * tau ** (j + 2) / ((j + 1) * (j + 2))
-                                    for j, c in enumerate(acc))
+            q = sum(c * tau**j for j, c in enumerate(position))
         ends.append(distance(q, par))
     coeffs = [scheme.velocity_bernstein(v0, a0, v1, a1, h)]
     while len(coeffs) < pieces:

@@ -85,6 +85,13 @@ class Scheme(ABC):
         """Polynomial coefficients of qdd(s) on s in [0, h], lowest power first, each
         of the shape of a0."""
 
+    def position_coefficients(self, q0, v0, a0, am, a1, h) -> list:
+        """Power-basis coefficients of q(s) on s in [0, h], lowest power first: the
+        double integral of the acceleration polynomial from (q0, v0),
+        ``q0 + v0 s + sum_j acc_j s^(j+2) / ((j+1)(j+2))``."""
+        acc = self.acceleration_coefficients(a0, am, a1, h)
+        return [q0, v0] + [c / ((j + 1) * (j + 2)) for j, c in enumerate(acc)]
+
     def acceleration_points(self, a0, am, a1) -> list:
         """The accelerations of one interval's collocation points in time order."""
         return [a0, am, a1] if self.midpoints else [a0, a1]
@@ -104,9 +111,7 @@ class Scheme(ABC):
         """
         h = np.diff(t)[:, None]
         a_mid = Am if self.midpoints else None
-        acc = self.acceleration_coefficients(A[:-1], a_mid, A[1:], h)
-        # q(s) = q0 + v0 s + sum_j acc_j s^(j+2) / ((j+1)(j+2))
-        low_first = [Q[:-1], V[:-1]] + [c / ((j + 1) * (j + 2)) for j, c in enumerate(acc)]
+        low_first = self.position_coefficients(Q[:-1], V[:-1], A[:-1], a_mid, A[1:], h)
         coeffs = np.stack(low_first[::-1])  # highest power first, (deg+1, K, n)
         from scipy.interpolate import PPoly
 
