@@ -21,7 +21,6 @@ way around, ranked by a cheap solve and solved in full from the best
 from __future__ import annotations
 
 import dataclasses
-import re
 from collections.abc import Callable
 
 import numpy as np
@@ -174,7 +173,7 @@ def solve_avoiding(problem: Problem, *,
     best, near its optimum, and of every other way within :data:`RANK_GAP` of it; a way
     that fails hands over to the next.
     """
-    from planner.collocation.method import CollocationSolve
+    from planner.collocation.method import CollocationSolve, solved_message
 
     motions, blocked = avoidance_guesses(problem)
     if not motions:
@@ -215,10 +214,10 @@ def solve_avoiding(problem: Problem, *,
         if result.success and (best is None or result.objective < best.objective):
             best = result
     chosen = best if best is not None else tried[0]
-    chosen.iterations += spent
-    if chosen.success:  # the message counts the points-only solves too
-        chosen.message = re.sub(r"\d+ IPOPT iterations", f"{chosen.iterations} IPOPT "
-                                "iterations", chosen.message, count=1)
+    chosen.iterations = spent + sum(r.iterations for r in tried)
+    if chosen.success:  # its message counts every solve made for it
+        chosen.message = solved_message(chosen, meshes=chosen.verification["mesh"]
+                                        ["refinements"] + 1)
     if len(motions) > 1:
         values = ", ".join(f"{v:.4g}" if np.isfinite(v) else "failed"
                            for v, _, _ in sorted(ranked, key=lambda r: r[1]))

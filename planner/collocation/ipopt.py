@@ -231,34 +231,35 @@ class IterationCallback(ca.Callback):
         return [1 if self.requested else 0]  # a progress callable returning True stops IPOPT
 
 
-def solver_for(built: BuiltNLP, warm: bool | str) -> tuple[ca.Function, IterationCallback, Path]:
-    """The cold-start (``warm`` False), warm-start (True) or near-start ('near': from a
-    point close to the optimum, without multipliers, :data:`NEAR_OPTIONS`) IPOPT solver
-    of ``built``, its iteration callback and its log file (each made once per built
-    NLP)."""
-    key = "near" if warm == "near" else ("warm" if warm else "cold")
-    entry = built.solvers.get(key)
+START_OPTIONS = {"cold": {}, "warm": WARM_OPTIONS, "near": NEAR_OPTIONS}
+
+
+def solver_for(built: BuiltNLP, start: str) -> tuple[ca.Function, IterationCallback, Path]:
+    """The IPOPT solver of ``built`` for a ``start`` of :data:`START_OPTIONS`: 'cold',
+    'warm' (from a solution with its multipliers) or 'near' (from a point close to the
+    optimum, without multipliers); with its iteration callback and its log file (each
+    made once per built NLP)."""
+    entry = built.solvers.get(start)
     if entry is None:
         cb = IterationCallback(built)
-        fd, name = tempfile.mkstemp(prefix=f"{key}-", suffix=".log", dir=_log_dir())
+        fd, name = tempfile.mkstemp(prefix=f"{start}-", suffix=".log", dir=_log_dir())
         os.close(fd)
-        extra = {"warm": WARM_OPTIONS, "near": NEAR_OPTIONS}.get(key, {})
-        opts = dict(BASE_OPTIONS, **extra)
+        opts = dict(BASE_OPTIONS, **START_OPTIONS[start])
         opts["ipopt.output_file"] = name
         opts["iteration_callback"] = cb
-        entry = (built.make_solver(key, opts), cb, Path(name))
-        built.solvers[key] = entry
+        entry = (built.make_solver(start, opts), cb, Path(name))
+        built.solvers[start] = entry
     return entry
 
 
-def run(built: BuiltNLP, warm: bool | str, args: dict, progress=None,
+def run(built: BuiltNLP, start: str, args: dict, progress=None,
         objective_scale: float = 1.0) -> tuple[dict, dict, str, float]:
     """Solve once.
 
     Args:
         built: the NLP.
-        warm: True: the warm-start solver (``args`` then carries the multipliers);
-            'near': the near-start one (see :func:`solver_for`); False: cold.
+        start: 'cold', 'warm' (``args`` then carries the multipliers) or 'near' (see
+            :func:`solver_for`).
         args: nlpsol inputs (x0, p, lbx, ubx, lbg, ubg[, lam_x0, lam_g0]).
         progress: optional per-iteration callable.
         objective_scale: the factor on the objective in ``args['p']`` (progress reports
@@ -267,7 +268,7 @@ def run(built: BuiltNLP, warm: bool | str, args: dict, progress=None,
     Returns:
         (solution as numpy arrays, IPOPT stats, this solve's log text, wall time [s]).
     """
-    solver, cb, path = solver_for(built, warm)
+    solver, cb, path = solver_for(built, start)
     offset = path.stat().st_size if path.exists() else 0
     cb.start(progress, (args["lbx"], args["ubx"], args["lbg"], args["ubg"]), args["p"],
              objective_scale)

@@ -136,7 +136,7 @@ class CollocationSolve:
         t0 = time.perf_counter()
         self.built = build_nlp(structure)
         if fresh:
-            solver_for(self.built, warm=False)  # making the IPOPT solver is part of the build
+            solver_for(self.built, "cold")  # making the IPOPT solver is part of the build
             self.build_time = time.perf_counter() - t0
             self.notes += self.built.notes
         self.factors = PointFactors.ones(self.built.layout)
@@ -193,7 +193,7 @@ class CollocationSolve:
             args.update(lam_x0=warm.lam_x, lam_g0=warm.lam_g)
         # the first solve on a refined mesh starts near the optimum (the previous mesh's)
         near = self.refinements or self.near_start
-        start = True if warm is not None else ("near" if near else False)
+        start = "warm" if warm is not None else ("near" if near else "cold")
         sol, stats, log, wall = run(built, start, args, self.progress, scale)
         status = str(stats.get("return_status", "unknown"))
         solution = unpack(sol["x"], built.layout, built.kernels.scales, self._fractions)
@@ -275,11 +275,7 @@ class CollocationSolve:
         verify; while the accuracy or the check between points fails, refine the mesh
         where the error is and solve again, warm (see :func:`refined_mesh`): the result,
         solved or not."""
-        return self.refine(self.run_mesh())
-
-    def refine(self, result: PlanResult) -> PlanResult:
-        """Given ``result``, this object's :meth:`run_mesh`: while the accuracy or the
-        check between points fails, refine the mesh and solve again (see :meth:`run`)."""
+        result = self.run_mesh()
         current = self
         rounds = setting_or(self.problem, "mesh_rounds")
         history = [result]
@@ -309,10 +305,7 @@ class CollocationSolve:
             result.solve_time = sum(r.solve_time for r in history)
             result.log = "\n".join(r.log for r in history)
             if result.success:
-                result.message = (f"{self.problem.objective.kind.replace('_', ' ')}: "
-                                  f"{result.duration:.6g} s, objective {result.objective:.6g}, "
-                                  f"{result.iterations} IPOPT iterations over "
-                                  f"{len(history)} meshes")
+                result.message = solved_message(result, self.solver_name, len(history))
         if result.trajectory is not None and result.verification:
             m = result.verification["mesh"]
             result.notes.append(
@@ -364,12 +357,21 @@ class CollocationSolve:
         if verdict["accuracy"] == FAIL or verdict["defects"] == FAIL:
             return PlanResult(success=False, status=Status.INACCURATE,
                               message=accuracy_message(record), **common)
-        msg = (f"{problem.objective.kind.replace('_', ' ')}: {traj.duration:.6g} s, objective "
-               f"{common['objective']:.6g}, {iterations} {self.solver_name} iterations")
         reached = tuple(float(traj.node_times[self.built.layout.target_node(i)])
                         for i in range(len(problem.via) + 1))
-        return PlanResult(success=True, status=Status.SOLVED, message=msg,
-                          target_times=reached, **common)
+        result = PlanResult(success=True, status=Status.SOLVED, message="",
+                            target_times=reached, **common)
+        result.message = solved_message(result, self.solver_name)
+        return result
+
+
+def solved_message(result: PlanResult, solver: str = "IPOPT", meshes: int = 1) -> str:
+    """The message of a solved ``result``: objective kind, duration, objective value and
+    the solver's iterations (over how many meshes, when more than one)."""
+    kind = result.problem.objective.kind.replace("_", " ")
+    over = f" over {meshes} meshes" if meshes > 1 else ""
+    return (f"{kind}: {result.duration:.6g} s, objective {result.objective:.6g}, "
+            f"{result.iterations} {solver} iterations{over}")
 
 
 # Statuses a finer mesh may cure.
