@@ -4,9 +4,9 @@
 problem is well formed, including when it has no solution (``success`` False, a
 :class:`~planner.result.Status` and a message that says why); the CLI turns that into
 exit status 3. Only malformed input raises (:class:`~planner.errors.InputError`).
-The methods are the entries of :data:`METHODS`: a name and a function
-``solve(problem, *, progress) -> PlanResult`` (each runs its method object,
-:class:`~planner.collocation.CollocationSolve` or :class:`~planner.retime.RetimeSolve`).
+The methods are the entries of the registry :data:`planner.methods.METHODS`: each
+says what it supports (``supports(problem) -> [(key, reason)]``, asked before anything
+is solved) and solves (``method(problem, progress=...) -> PlanResult``).
 """
 
 from __future__ import annotations
@@ -19,9 +19,9 @@ from typing import Any
 
 import numpy as np
 
-from planner import collocation
 from planner.collocation.diagnose import gravity_overloads
 from planner.errors import PlannerError
+from planner.methods import METHODS, Method, check_supported, select
 from planner.problem import Objective, Problem, ToolTarget, reached_at_rest
 from planner.result import PlanResult, Status
 
@@ -29,18 +29,6 @@ BASELINE_METHOD = "toppra_straight_line"
 
 
 
-def _retime(problem: Problem, *, progress: Callable[[dict], None] | None = None) -> PlanResult:
-    """:func:`planner.retime.solve`, imported on the first retiming (it brings toppra and
-    scipy.interpolate, which ``import planner`` does not need)."""
-    from planner import retime
-
-    return retime.solve(problem, progress=progress)
-
-
-METHODS: dict[str, Callable[..., PlanResult]] = {
-    "collocation": collocation.solve,
-    "retime": _retime,
-}
 
 
 def plan(problem: Problem | str | os.PathLike, *,
@@ -73,12 +61,13 @@ def plan(problem: Problem | str | os.PathLike, *,
         from planner.collocation.validate import validate
 
         validate(problem)
+    check_supported(problem)  # what the method cannot honour is refused, never dropped
     impossible = sure_failure(problem)
     if impossible:
         return PlanResult(success=False, status=Status.INFEASIBLE, message=impossible,
                           problem=problem, method=problem.method)
     check_rows(problem)
-    solve = method_of(problem)
+    solve = select(problem)
     result = solve(problem, progress=progress)
     if not result.success:
         hint = gravity_hint(problem) or duration_hint(problem, solve, result)
@@ -92,18 +81,7 @@ def plan(problem: Problem | str | os.PathLike, *,
     return result
 
 
-def method_of(problem: Problem) -> Callable[..., PlanResult]:
-    """The solve function of ``problem``: its entry of :data:`METHODS`, or the
-    jerk-limited method of the same name when a jerk or effort-rate limit is in force
-    (:mod:`planner.jerk.method`)."""
-    if problem.limits.has_rates:
-        from planner.jerk.method import solve as solve_jerk
-
-        return solve_jerk
-    return METHODS[problem.method]
-
-
-def duration_hint(problem: Problem, solve: Callable[..., PlanResult],
+def duration_hint(problem: Problem, solve: Method,
                   failed: PlanResult) -> str:
     """When a collocation plan with a duration (a bound, or fixed for minimum torque)
     fails, plan the fastest motion without it: if that one takes longer, the duration is
@@ -200,5 +178,5 @@ def gravity_hint(problem: Problem) -> str:
     return f"{overloads[0]} (effort_scale too low?)" if overloads else ""
 
 
-__all__ = ["METHODS", "compute_baseline", "gravity_hint", "method_of", "plan", "reach_failure",
+__all__ = ["METHODS", "compute_baseline", "gravity_hint", "plan", "reach_failure",
            "reach_radius"]

@@ -89,15 +89,18 @@ def check_file(path: Path) -> tuple[str, str]:
     if unreachable:
         raise NoSolutionError(f"{path}: {unreachable}")
     check_rows(problem)
+    from planner.methods import check_supported
+
+    check_supported(problem)  # what the method cannot honour (planner.methods)
     goal = "tool target" if isinstance(problem.goal, ToolTarget) else "joint positions"
     how = (f"{problem.collocation.scheme}, {problem.collocation.intervals} intervals"
-           if problem.method == "collocation" else "TOPPRA")
-    if problem.limits.has_rates:  # planned by the jerk-limited methods
-        from planner.jerk.method import check_supported
+           if problem.method == "collocation"
+           else "jerk_retime" if problem.limits.has_rates else "TOPPRA")
+    from planner.constraints import active
 
-        check_supported(problem)
-        how = (f"jerk_collocation, {problem.collocation.intervals} intervals"
-               if problem.method == "collocation" else "jerk_retime")
+    limited = [c.key for c in active(problem)]
+    if limited:
+        how += ", with " + ", ".join(limited)
     line = (f"ok: {path}: scenario '{problem.name}' for robot {problem.robot.name}: "
             f"{problem.objective.kind} by {problem.method} ({how}), goal {goal}, "
             f"{len(problem.via)} via points, output {problem.output_rate:g} Hz")

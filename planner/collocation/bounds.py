@@ -7,13 +7,15 @@ for a margin, see :meth:`PointFactors.tighten` and :mod:`planner.check`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from planner import check as between_points
 from planner.check import Check
 from planner.collocation.nlp.clearance import fill_clearance_bounds
+from planner.collocation.nlp.constraints import fill_constraint_numbers
+from planner.collocation.nlp.constraints import ones as constraint_ones
 from planner.collocation.nlp.structure import Layout
 from planner.collocation.nlp.transcription import BuiltNLP, smoothing_weights
 from planner.problem import JointTarget, Problem, ToolTarget
@@ -36,18 +38,22 @@ class PointFactors:
         mid: kind -> (N, n) fractions at the midpoints (empty without midpoints).
         clearance: (N,) [m] added to the clearance margin on each interval (raised where
             the check between points found the clearance short).
+        constraints: name -> place ('node', 'mid' or 'interval') -> (places, items)
+            fractions of each constraint of :mod:`planner.constraints` the problem sets.
     """
 
     node: dict[str, np.ndarray]
     mid: dict[str, np.ndarray]
     clearance: np.ndarray | None = None
+    constraints: dict = field(default_factory=dict)
 
     @classmethod
-    def ones(cls, layout: Layout) -> PointFactors:
+    def ones(cls, layout: Layout, structure=None) -> PointFactors:
         n, N = layout.n, layout.N
         M = N if layout.midpoints else 0
+        rows = constraint_ones(layout, structure) if structure is not None else {}
         return cls({k: np.ones((N + 1, n)) for k in KINDS}, {k: np.ones((M, n)) for k in KINDS},
-                   np.zeros(N))
+                   np.zeros(N), rows)
 
     def tighten(self, check: Check, midpoints: bool, margin: float) -> int:
         """Lower the fractions at the collocation points of every interval where
@@ -137,23 +143,34 @@ def numeric_nlp(problem: Problem, built: BuiltNLP, *, factors: PointFactors,
     if lay.midpoints:
         point_bounds(lay.mid, factors.mid)
 
-    def fix(node: int, q=None, qd=None) -> None:
-        if q is not None:
-            lbx[lay.node[node, :n]] = ubx[lay.node[node, :n]] = np.asarray(q) / sc.q
-        if qd is not None:
-            lbx[lay.node[node, n:2 * n]] = ubx[lay.node[node, n:2 * n]] = np.asarray(qd) / sc.qd
+    def fix(node: int, q=None, qd=None, qdd=None) -> None:
+        for part, value, unit in ((0, q, sc.q), (1, qd, sc.qd), (2, qdd, sc.qdd)):
+            if value is not None:
+                index = lay.node[node, part * n:(part + 1) * n]
+                lbx[index] = ubx[index] = np.asarray(value) / unit
+
+    # Under a jerk or effort-rate limit the motion starts and ends with zero
+    # acceleration unless one is given (an acceleration step is an infinite jerk).
+    smooth = lim.has_rates
+    rest = np.zeros(n)
+
+    def end_acceleration(target) -> np.ndarray | None:
+        given = getattr(target, "accelerations", None)
+        return given if given is not None else (rest if smooth else None)
 
     start = problem.start
-    fix(0, start.positions, np.zeros(n) if start.velocities is None else start.velocities)
+    fix(0, start.positions, rest if start.velocities is None else start.velocities,
+        end_acceleration(start))
     targets = (*problem.via, problem.goal)
     for i, target in enumerate(targets):
         node = lay.target_node(i)
         is_goal = i == len(targets) - 1
+        qdd = end_acceleration(target) if is_goal else getattr(target, "accelerations", None)
         if isinstance(target, JointTarget):
             v = target.velocities
-            fix(node, target.positions, np.zeros(n) if v is None and is_goal else v)
+            fix(node, target.positions, rest if v is None and is_goal else v, qdd)
         elif is_goal:
-            fix(node, qd=np.zeros(n))
+            fix(node, qd=rest, qdd=qdd)
 
     duration = problem.duration
     fixed = problem.objective.kind == "minimum_torque"
@@ -203,6 +220,7 @@ def numeric_nlp(problem: Problem, built: BuiltNLP, *, factors: PointFactors,
             kind = obstacle_kind(obstacle)
             p[lay.p_obstacle[kind][seen[kind]]] = obstacle_parameters(obstacle)
             seen[kind] += 1
+    fill_constraint_numbers(problem, built, factors.constraints, lbg, ubg, p)
     for i, target in enumerate(targets):
         if isinstance(target, ToolTarget):
             idx = lay.p_target[i]

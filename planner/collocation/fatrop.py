@@ -50,14 +50,13 @@ from planner.collocation.method import (
 from planner.collocation.schemes import get_scheme
 from planner.collocation.settings import setting
 from planner.collocation.validate import validate
-from planner.errors import InputError
-from planner.problem import JointTarget, Problem
+from planner.methods import check_supported
+from planner.problem import Problem
 from planner.result import PlanResult, Status
 from planner.trajectory import Trajectory
 
 TOLERANCE = 1e-6  # FATROP tol (absolute, on the unscaled NLP; see the module docstring)
 MAX_ITERATIONS = 1000
-SCHEMES = ("trapezoidal",)
 
 # CasADi's unified return statuses of a failed solve, as plan statuses
 _STATUS = {
@@ -73,22 +72,6 @@ FLAG_WORDS = {
 }
 
 
-def supported(problem: Problem) -> None:
-    """Raise :class:`~planner.errors.InputError` (key ``collocation.solver``) when
-    ``problem`` asks for something the FATROP path does not offer."""
-    file = problem.source or None
-    why = None
-    if problem.collocation.scheme not in SCHEMES:
-        why = (f"fatrop supports collocation.scheme {', '.join(SCHEMES)} only, got "
-               f"{problem.collocation.scheme} (use solver ipopt for it)")
-    elif problem.via:
-        why = "fatrop does not support via points (use solver ipopt)"
-    elif not isinstance(problem.goal, JointTarget):
-        why = "fatrop supports joint-space goals only, not tool targets (use solver ipopt)"
-    elif problem.obstacles:
-        why = "fatrop does not support obstacles (use solver ipopt)"
-    if why:
-        raise InputError(why, file=file, key="collocation.solver")
 
 
 def status_text(stats: dict) -> str:
@@ -182,7 +165,7 @@ class FatropSolve(CollocationSolve):
     def __init__(self, problem: Problem, *, guess: Trajectory | None = None,
                  progress: Callable[[dict], None] | None = None) -> None:
         validate(problem)
-        supported(problem)
+        check_supported(problem)  # what the stage form cannot do: planner.methods
         super().__init__(problem, guess=guess, progress=progress)
         self.stage: st.StageNLP | None = None
 

@@ -41,6 +41,7 @@ from planner.collocation.guess import Motion, default_guess, initial_point, traj
 from planner.collocation.ipopt import SUCCESS, run, solver_for, status_of
 from planner.collocation.nlp import BuiltNLP, build_nlp, is_built, structure_of
 from planner.collocation.nlp.clearance import tighten_clearance
+from planner.collocation.nlp.constraints import tighten_constraints
 from planner.collocation.settings import setting
 from planner.collocation.solution import Solution, pack, to_trajectory, unpack
 from planner.collocation.validate import validate
@@ -139,7 +140,7 @@ class CollocationSolve:
             solver_for(self.built, "cold")  # making the IPOPT solver is part of the build
             self.build_time = time.perf_counter() - t0
             self.notes += self.built.notes
-        self.factors = PointFactors.ones(self.built.layout)
+        self.factors = PointFactors.ones(self.built.layout, self.built.structure)
         self._fractions = uniform_fractions(self.built.layout) if self.mesh is None \
             else np.asarray(self.mesh.fractions, float)
         return self.built
@@ -209,10 +210,13 @@ class CollocationSolve:
     def tighten(self, check: Check) -> str:
         """Lower the bounds at the collocation points of every interval where ``check``
         found an excess (see :meth:`PointFactors.tighten`)."""
-        count = self.factors.tighten(check, self.built.layout.midpoints, MARGIN)
+        lay = self.built.layout
+        count = self.factors.tighten(check, lay.midpoints, MARGIN)
         raised = tighten_clearance(self.factors.clearance, check, self.problem.clearance)
+        others = tighten_constraints(self.factors.constraints, check, MARGIN, lay.midpoints)
         words = [f"{count} interval bounds"] if count else []
         words += [f"the clearance margin on {raised} intervals"] if raised else []
+        words += [f"the {name.replace('_', ' ')} rows" for name in others]
         return ", ".join(words)
 
     def resolve(self) -> bool:
@@ -532,10 +536,6 @@ def solve(problem: Problem, *, guess: Trajectory | None = None,
     Raises:
         InputError: the problem is wrong as given.
     """
-    if problem.collocation.solver == "fatrop":  # the stage form (planner.collocation.fatrop)
-        from planner.collocation.fatrop import FatropSolve
-
-        return FatropSolve(problem, guess=guess, progress=progress).run()
     if problem.obstacles and guess is None:
         from planner.collocation.avoidance import solve_avoiding
 

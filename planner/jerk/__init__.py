@@ -1,16 +1,11 @@
-"""Jerk and effort-rate limits: usage on dense samples, the jerk-limited retiming of a
-fixed path, and a jerk-limited joint-space collocation.
+"""Jerk and effort-rate usage of a motion on dense samples (no transcription: the
+collocation plans jerk and effort-rate limits through :mod:`planner.constraints`, the
+retiming through :mod:`planner.retime.jerk`).
 
 - :mod:`planner.jerk.usage`: the exact effort rate ``d tau/dt`` and the usage of jerk
   and effort-rate bounds.
-- :mod:`planner.jerk.retime`: :func:`retime_jerk`, time-optimal timing of a
-  :class:`~planner.retime.path.JointPath` under jerk and effort-rate limits.
-- :mod:`planner.jerk.collocation`: :func:`plan_jerk`, minimum-time rest-to-rest motion
-  with the jerk as a piecewise-constant control.
 """
 
-from planner.jerk.collocation import JerkPlanStats, plan_jerk
-from planner.jerk.retime import JerkRetimeStats, retime_jerk
 from planner.jerk.usage import (
     JerkSamples,
     JerkUsage,
@@ -22,15 +17,11 @@ from planner.jerk.usage import (
 )
 
 __all__ = [
-    "JerkPlanStats",
-    "JerkRetimeStats",
     "JerkSamples",
     "JerkUsage",
     "dense_jerk_samples",
     "effort_rate_batch",
     "effort_rate_function",
     "jerk_usage",
-    "plan_jerk",
-    "retime_jerk",
     "trajectory_jerk_usage",
 ]

@@ -74,6 +74,36 @@ class Kernels:
         self._pm = _split(self._zm, s) if self.scheme.midpoints else None
         self._empty = ca.SX.sym("none", 0)
 
+    # -- the symbols of one place, for the kernels of planner.constraints -------------
+    def split(self, z: ca.SX):
+        """(q, qd, qdd) of a point's scaled variables ``z`` (3 n)."""
+        return _split(z, self.scales)
+
+    @property
+    def u(self) -> ca.SX:
+        """An interval's scaled variables ``(z_0, [z_m], T, z_1)``."""
+        return self._u
+
+    @property
+    def T(self) -> ca.SX:
+        """The interval's phase duration (a symbol of :attr:`u`)."""
+        return self._T
+
+    @property
+    def start(self):
+        """(q, qd, qdd) at the interval's first node, in terms of :attr:`u`."""
+        return self._p0
+
+    @property
+    def mid(self):
+        """(q, qd, qdd) at the interval's midpoint, or None without midpoints."""
+        return self._pm
+
+    @property
+    def end(self):
+        """(q, qd, qdd) at the interval's last node."""
+        return self._p1
+
     @cached_property
     def point(self) -> ca.Function:
         s = self.scales

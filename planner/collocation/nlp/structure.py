@@ -45,6 +45,8 @@ class Structure:
             :data:`planner.collocation.nlp.clearance.KINDS` (empty: none); the obstacles'
             numbers are parameters, set per solve.
         clearance_between: whether the clearance bound between points is a constraint.
+        constraints: the names of the constraints of :mod:`planner.constraints` the
+            problem sets (their rows: :mod:`planner.collocation.nlp.constraints`).
     """
 
     model: RobotModel
@@ -56,6 +58,7 @@ class Structure:
     interior: bool = True
     obstacle_kinds: tuple[tuple[str, int], ...] = ()
     clearance_between: bool = True
+    constraints: tuple[str, ...] = ()
 
     @property
     def intervals(self) -> int:
@@ -81,6 +84,7 @@ def split_intervals(total: int, phases: int) -> tuple[int, ...]:
 def structure_of(problem: Problem) -> Structure:
     """The structure of ``problem`` (its settings: :mod:`planner.collocation.settings`)."""
     from planner.collocation.nlp.clearance import KINDS
+    from planner.constraints import active
     from planner.geometry import obstacle_kind  # geometry sits above
 
     targets = tuple(target_kind(t) for t in (*problem.via, problem.goal))
@@ -97,6 +101,7 @@ def structure_of(problem: Problem) -> Structure:
         interior=setting(problem, "interior_bounds"),
         obstacle_kinds=counts,
         clearance_between=bool(setting(problem, "clearance_between_points")),
+        constraints=tuple(c.name for c in active(problem)),
     )
 
 

@@ -31,6 +31,7 @@ from planner import caches
 from planner.collocation.nlp.blocks import AssembledNLP, Block, assemble
 from planner.collocation.nlp.clearance import add_clearance_blocks
 from planner.collocation.nlp.compiled import compiled_clearance, compiled_kernel, library
+from planner.collocation.nlp.constraints import add_constraint_blocks
 from planner.collocation.nlp.kernels import Kernels, build_kernels
 from planner.collocation.nlp.structure import Layout, Structure
 
@@ -122,6 +123,7 @@ def _build(s: Structure) -> BuiltNLP:
     clearance_blocks = add_clearance_blocks(lay, s, interval_vars, w,
                                             between=s.clearance_between)
     blocks += clearance_blocks
+    blocks += add_constraint_blocks(lay, s, interval_vars, w)
     if P > 1:
         blocks.append(Block("duration", _linear("plc_duration", P), lay.t[:, None],
                             np.zeros((0, 1), int), np.array([[lay.row_duration]])))

@@ -26,7 +26,7 @@ IPOPT minimises ``T`` from TOPPRA's profile under the same velocity, acceleratio
 effort limits (jerk ignored); the result is slower than TOPPRA's by the cost of the
 jerk limit (and never faster, up to TOPPRA's own mesh error).
 
-The solution is composed exactly (:mod:`planner.jerk.compose`) and checked on a dense
+The solution is composed exactly (:mod:`planner.retime.jerk.compose`) and checked on a dense
 grid; a limit exceeded between check points is tightened by its excess and the problem
 re-solved from the last solution, as the TOPPRA retiming does.
 """
@@ -40,12 +40,12 @@ import casadi as ca
 import numpy as np
 
 from planner.errors import InputError, NoSolutionError
-from planner.jerk.compose import compose
-from planner.jerk.margins import MARGIN, initial_factors, positive_bounds, tighten
-from planner.jerk.path_expr import path_derivatives_expr
 from planner.jerk.usage import JerkUsage, dense_jerk_samples, effort_rate_expr, jerk_usage
 from planner.limits import Limits
 from planner.retime.coefficients import build_rows, compute_coefficients
+from planner.retime.jerk.compose import compose
+from planner.retime.jerk.margins import MARGIN, initial_factors, positive_bounds, tighten
+from planner.retime.jerk.path_expr import path_derivatives_expr
 from planner.retime.path import JointPath, make_gridpoints
 from planner.retime.profile import node_times, run_toppra
 from planner.robot import Robot

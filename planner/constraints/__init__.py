@@ -1,0 +1,28 @@
+"""The constraint model: every limit on the motion as one object that every method
+consumes (see :mod:`planner.constraints.base`).
+
+Every module in this folder is imported here and registers its constraint when
+imported: adding a constraint is adding a file. Each constraint is also a kind of the
+check between points (:mod:`planner.check`).
+"""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+
+from planner.constraints.base import (
+    Constraint,
+    active,
+    bound_fraction,
+    constraints,
+    inverse_bounds,
+    register_constraint,
+)
+
+for _module in sorted(m.name for m in pkgutil.iter_modules(__path__)):
+    if _module != "base":
+        importlib.import_module(f"{__name__}.{_module}")
+
+__all__ = ["Constraint", "active", "bound_fraction", "constraints", "inverse_bounds",
+           "register_constraint"]
