@@ -16,7 +16,7 @@ from results import machine, write_section
 
 import planner
 from planner.jerk.collocation import plan_jerk
-from planner.jerk.retime import retime_jerk
+from planner.retime.jerk.timing import retime_jerk
 from planner.jerk.usage import trajectory_jerk_usage
 from planner.limits import Limits
 from planner.retime import retime_waypoints

@@ -185,10 +185,22 @@ def gravity_failure(problem: Problem) -> str:
     return ""
 
 
+def constraint_failure(problem: Problem) -> str:
+    """The first sure failure a constraint of :mod:`planner.constraints` finds in the
+    problem's given points (:meth:`~planner.constraints.Constraint.sure_failure`), or ''."""
+    from planner.constraints import active
+
+    for c in active(problem):
+        why = c.sure_failure(problem)
+        if why:
+            return why
+    return ""
+
+
 def sure_failure(problem: Problem) -> str:
-    """The first sure failure of :func:`duration_failure` and :func:`gravity_failure`,
-    or ''."""
-    return duration_failure(problem) or gravity_failure(problem)
+    """The first sure failure of :func:`duration_failure`, :func:`gravity_failure` and
+    :func:`constraint_failure`, or ''."""
+    return duration_failure(problem) or gravity_failure(problem) or constraint_failure(problem)
 
 
 __all__ = ["check_rows", "duration_failure", "gravity_failure", "leaves_range", "sure_failure",

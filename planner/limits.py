@@ -61,6 +61,39 @@ class RateLimits:
         return out[0], out[1]
 
 
+@dataclass(frozen=True)
+class ToolTilt:
+    """The tool's approach axis stays within ``angle`` of ``axis`` for the whole motion.
+
+    Attributes:
+        axis: a direction in the base frame (normalised when used), shape (3,).
+        angle: the largest angle between the approach axis and ``axis`` [rad].
+    """
+
+    axis: tuple[float, float, float] = (0.0, 0.0, -1.0)
+    angle: float = option(0.2, key="limits.tool_tilt.angle", positive=True, high=np.pi)
+
+    @property
+    def unit_axis(self) -> np.ndarray:
+        a = np.asarray(self.axis, float)
+        return a / np.linalg.norm(a)
+
+
+@dataclass(frozen=True)
+class ToolLimits:
+    """Limits on the tool frame's motion (:mod:`planner.constraints.tool_speed` and
+    :mod:`planner.constraints.tool_tilt`).
+
+    Attributes:
+        tool_speed: bound of the speed of the tool frame's origin [m/s], or None.
+        tool_tilt: bound of the approach axis's tilt, or None.
+    """
+
+    tool_speed: float | None = option(None, kind=float, key="limits.tool_speed", positive=True,
+                                      high=100.0, optional=True)
+    tool_tilt: ToolTilt | None = None
+
+
 @dataclass(frozen=True, eq=False)
 class Limits:
     """Bounds per joint, each shape (n,).

@@ -8,7 +8,7 @@ and :meth:`Method.supports` lists what of the problem it cannot honour as
 :class:`~planner.errors.InputError` naming the keys and why, before any solve, and
 nothing is dropped silently.
 
-Within an entry the variants are chosen here and nowhere else:
+Within an entry, the variants and what each supports:
 
 - ``collocation``: the one transcription (:mod:`planner.collocation`) for every scheme,
   objective, target, obstacle and constraint of :mod:`planner.constraints`; with
@@ -92,10 +92,7 @@ def collocation_refusals(problem: Problem) -> list[Refusal]:
 
 def solve_collocation(problem: Problem, *,
                       progress: Callable[[dict], None] | None = None) -> PlanResult:
-    if problem.collocation.solver == "fatrop":
-        from planner.collocation.fatrop import FatropSolve
-
-        return FatropSolve(problem, progress=progress).run()
+    """:func:`planner.collocation.solve` (IPOPT, or FATROP on the stage form)."""
     from planner.collocation import solve
 
     return solve(problem, progress=progress)

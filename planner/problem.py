@@ -14,7 +14,7 @@ from typing import Literal, get_args
 import numpy as np
 
 from planner.geometry.shapes import Obstacle, Sphere
-from planner.limits import Limits, LimitScales
+from planner.limits import Limits, LimitScales, ToolLimits
 from planner.options import option, spec_of
 from planner.robot import Robot
 
@@ -196,6 +196,8 @@ class Problem:
         scales: the fractions of the model's velocity, acceleration and effort limits
             planned under; None (the default) takes those the limits were derived
             with, else 1. It stays None for limits given directly.
+        tool_limits: bounds on the tool's speed and tilt (``limits.tool_speed``,
+            ``limits.tool_tilt``), none by default.
     """
 
     robot: Robot
@@ -216,6 +218,7 @@ class Problem:
     obstacles: tuple[Obstacle, ...] = ()
     scales: LimitScales | None = None
     clearance: float = option(DEFAULT_CLEARANCE, key="clearance", nonnegative=True, high=1.0)
+    tool_limits: ToolLimits = field(default_factory=ToolLimits)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "obstacles", tuple(

@@ -61,7 +61,8 @@ def test_a_sure_failure_stops_before_solving(chula2, monkeypatch):
     def no_solving(*args, **kwargs):
         raise AssertionError("solved although the failure was sure")
 
-    monkeypatch.setitem(planner.planning.METHODS, "collocation", no_solving)
+    monkeypatch.setitem(planner.methods.METHODS, "collocation",
+                        planner.methods.Method("collocation", no_solving, lambda p: []))
     result = plan(quill_problem(chula2, payload=12.0))
     assert not result.success and result.status == "infeasible"
     assert "with a payload of 12 kg needs a mean force of 136.4 N on d3" in result.message

@@ -65,7 +65,7 @@ def test_without_the_keys_nothing_changes(tmp_path):
     assert "jerk" not in p.limits.per_joint(p.robot.joint_names)["q1"]
     assert p.limits.scale_dict() == {"velocity_scale": 1.0, "acceleration_scale": 1.0,
                                      "effort_scale": 1.0}
-    assert planner.planning.method_of(p) is planner.planning.METHODS["collocation"]
+    assert planner.methods.select(p) is planner.methods.METHODS["collocation"]
 
 
 @pytest.mark.parametrize("limits, key, words", [
@@ -123,11 +123,10 @@ RETIME = {"method": "retime", "collocation": None}
 
 @pytest.mark.parametrize("changes, key", [
     ({"objective": {"time": 1, "torque": 1}, **RETIME}, "objective"),
-    ({"via": [{"positions": [0.5, -0.5, -0.1, 0.5, 0.2], "velocities": [0, 0, 0, 0, 0]}]},
-     "via[0].velocities"),
     ({"start": {"positions": [0, 0, 0, 0, 0], "velocities": [0.1, 0, 0, 0, 0]}, **RETIME},
      "start.velocities"),
-    ({"limits": {"effort_rate": RATE}}, "limits.jerk"),  # collocation needs the jerk
+    ({"collocation": {"intervals": 20, "scheme": "trapezoidal", "solver": "fatrop"}},
+     "collocation.solver"),
 ])
 def test_what_the_jerk_methods_cannot_plan_is_an_input_error(tmp_path, changes, key):
     path = scenario(tmp_path, **{"limits": {"jerk": JERK}, **changes})
@@ -138,6 +137,23 @@ def test_what_the_jerk_methods_cannot_plan_is_an_input_error(tmp_path, changes, 
     assert main(["plan", str(path), "--out", str(tmp_path / "out"), "--quiet",
                  "--no-animation"]) == 2
     assert main(["check", str(path)]) == 2  # told before any solve
+
+
+@pytest.mark.parametrize("changes", [
+    {"via": [{"positions": [0.5, -0.5, -0.1, 0.5, 0.2], "velocities": [0, 0, 0, 0, 0]}]},
+    {"limits": {"effort_rate": RATE}},  # no jerk limit: the accelerations are states anyway
+])
+def test_what_the_jerk_collocation_once_refused_now_plans(tmp_path, changes):
+    """Given via velocities, and an effort-rate limit alone, were refused by the second
+    planner the jerk limits once had; the one transcription plans them."""
+    path = scenario(tmp_path, **{"limits": {"jerk": JERK}, **changes})
+    assert main(["check", str(path)]) == 0
+    result = planner.plan(path)
+    assert result.success and result.verification["passed"], result.message
+    if "via" in changes:
+        at = result.trajectory.evaluate(result.target_times[0])
+        np.testing.assert_allclose(at.q[0], changes["via"][0]["positions"], atol=1e-8)
+        np.testing.assert_allclose(at.qd[0], 0.0, atol=1e-8)
 
 
 def test_end_accelerations_need_jerk_limits(tmp_path):
@@ -237,7 +253,7 @@ def test_jerk_limited_collocation_exports_what_it_promises(tmp_path):
     assert main(["plan", str(path), "--out", str(out), "--quiet", "--no-animation"]) == 0
     got = _fd_checks(out, JERK, RATE)
     meta = got["doc"]["meta"]
-    assert meta["collocation"]["scheme"] == "jerk_collocation"
+    assert meta["collocation"]["scheme"] == "hermite_simpson"  # the one transcription
     assert meta["verification"]["passed"] is True
     assert set(meta["verification"]["worst_usage"]) >= {"jerk", "effort_rate"}
     assert meta["limits"]["d3"]["jerk"] == 200.0 and meta["limits"]["q5"]["effort_rate"] == 50
@@ -271,7 +287,7 @@ def test_minimum_time_rises_as_the_jerk_limit_falls(tmp_path):
         limits = Limits.from_model(base.robot.model, base.scales,
                                    rates=RateLimits(jerk=tuple(JERK), jerk_scale=scale))
         result = planner.plan(dataclasses.replace(base, limits=limits))
-        assert result.success and result.scheme == "jerk_collocation"
+        assert result.success and result.scheme == "hermite_simpson"
         assert result.verification["worst_usage"]["jerk"] <= 1.001
         durations.append(result.duration)
     assert durations[0] < durations[1] < durations[2]

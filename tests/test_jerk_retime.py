@@ -7,9 +7,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from planner.jerk.compose import compose, timing_poly
-from planner.jerk.path_expr import path_derivatives_function
-from planner.jerk.retime import retime_jerk
+from planner.retime.jerk.compose import compose, timing_poly
+from planner.retime.jerk.path_expr import path_derivatives_function
+from planner.retime.jerk.timing import retime_jerk
 from planner.limits import Limits
 from planner.pinocchio_model import to_pinocchio
 from planner.retime.path import build_path

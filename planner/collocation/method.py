@@ -536,6 +536,10 @@ def solve(problem: Problem, *, guess: Trajectory | None = None,
     Raises:
         InputError: the problem is wrong as given.
     """
+    if problem.collocation.solver == "fatrop":  # the stage form (planner.collocation.fatrop)
+        from planner.collocation.fatrop import FatropSolve
+
+        return FatropSolve(problem, guess=guess, progress=progress).run()
     if problem.obstacles and guess is None:
         from planner.collocation.avoidance import solve_avoiding
 

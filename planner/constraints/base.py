@@ -51,11 +51,13 @@ class Constraint(LimitKind):
             mesh interval).
         between: 'bounded' when the rows hold over the whole interval, 'checked' when
             the check between points guards what lies between them.
+        bounds_path_speed: whether :meth:`path_speed_bound` bounds TOPPRA's ``sd^2``.
     """
 
     key: ClassVar[str] = ""
     place: ClassVar[str] = "point"
     between: ClassVar[str] = "checked"
+    bounds_path_speed: ClassVar[bool] = False  # whether path_speed_bound gives a bound
 
     # -- when it applies --------------------------------------------------------------
     def applies_to(self, problem: Problem) -> bool:
@@ -89,11 +91,17 @@ class Constraint(LimitKind):
         tightening of an item lowers the fraction of its rows."""
         raise NotImplementedError
 
-    def row_bounds(self, factor: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def row_bounds(self, problem: Problem, factor: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray]:
         """The bounds ``(low, high)`` of rows whose enforced fraction of the limit is
         ``factor`` (any shape; default: ``-factor <= row <= factor``)."""
         f = np.asarray(factor, float)
         return -f, f
+
+    def sure_failure(self, problem: Problem) -> str:
+        """A sentence when a point the problem fixes (the start, a joint-space target)
+        breaks this constraint, so that no motion can keep it, else ''."""
+        return ""
 
     # -- the retiming -----------------------------------------------------------------
     def path_speed_bound(self, problem: Problem, q: np.ndarray, qs: np.ndarray,

@@ -30,13 +30,15 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from planner.errors import InputError
 from planner.geometry import obstacle_from_mapping, problem_clearances
 from planner.io.model_file import checked_robot, load_model, read_payload
 from planner.io.targets import read_path, read_target
 from planner.io.trajectory_files import rows_problem
 from planner.io.yaml_reader import Reader, load_yaml, read_fields, read_value
-from planner.limits import Limits, LimitScales, RateLimits
+from planner.limits import Limits, LimitScales, RateLimits, ToolLimits, ToolTilt
 from planner.options import default_of, fields_with_spec, replace_checked, spec_of
 from planner.problem import CollocationOptions, Objective, Problem, RetimeOptions, ToolTarget
 from planner.robot import Robot
@@ -122,6 +124,7 @@ def read_scenario(data: Any, path: Path) -> Problem:
         collocation=collocation, retime=retime, output_rate=float(rate), name=name,
         source=str(path), obstacles=_read_obstacles(root),
         clearance=float(top.get("clearance", default_of(Problem, "clearance"))),
+        tool_limits=_read_tool_limits(root),
     )
     _check_points_free(root, problem)
     return problem
@@ -173,18 +176,39 @@ def _read_robot(root: Reader, path: Path) -> Robot:
 
 def _read_limits(root: Reader, robot: Robot) -> tuple[LimitScales, RateLimits | None]:
     """The ``limits`` mapping: the scales, and the jerk and effort-rate settings (None
-    when none is written)."""
+    when none is written); the tool's limits are :func:`_read_tool_limits`'s."""
     lim = root.sub("limits", None)
     if lim is None:
         return LimitScales(), None
-    lim.check_keys([spec.name for cls in (LimitScales, RateLimits)
-                    for spec in fields_with_spec(cls).values()])
+    lim.check_keys([spec.name for cls in (LimitScales, RateLimits, ToolLimits)
+                    for spec in fields_with_spec(cls).values()] + ["tool_tilt"])
     scales = LimitScales(**read_fields(lim, LimitScales, check_keys=False))
     given = read_fields(lim, RateLimits, check_keys=False)
     for key in ("jerk", "effort_rate"):
         if key in given and len(given[key]) != robot.n:
             lim.error(f"must have {robot.n} entries, one per joint, got {len(given[key])}", key)
     return scales, (RateLimits(**given) if given else None)
+
+
+def _read_tool_limits(root: Reader) -> ToolLimits:
+    """``limits.tool_speed`` [m/s] and ``limits.tool_tilt: {axis, angle}``."""
+    lim = root.sub("limits", None)
+    if lim is None:
+        return ToolLimits()
+    speed = read_fields(lim, ToolLimits, check_keys=False).get("tool_speed")
+    tilt = None
+    if lim.has("tool_tilt"):
+        t = lim.sub("tool_tilt")
+        t.check_keys(["axis", "angle"])
+        for key in ("axis", "angle"):
+            if not t.has(key):
+                t.error("is required (tool_tilt: {axis: [x, y, z], angle: A})", key)
+        axis = t.vector("axis", 3)
+        if np.linalg.norm(axis) < 1e-9:
+            t.error("must be a nonzero direction", "axis")
+        angle = read_value(t, "angle", spec_of(ToolTilt, "angle"))
+        tilt = ToolTilt(tuple(float(a) for a in axis), float(angle))
+    return ToolLimits(tool_speed=speed, tool_tilt=tilt)
 
 
 def _read_name(root: Reader, path: Path) -> str:

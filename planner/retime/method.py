@@ -25,12 +25,14 @@ saturated gridpoints do not exceed them by round-off.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 
 import numpy as np
 
 from planner.check import MARGIN, PER_INTERVAL, Check, check_and_resolve, kind
+from planner.constraints import active
 from planner.limits import Limits
 from planner.problem import Problem
 from planner.result import PlanResult, Status, exported_position_usage, verification_record
@@ -81,6 +83,11 @@ class RetimeSolve:
         self.progress = progress
         self.notes = list(notes or [])
         self.factors = {k: np.full(self.limits.n, 1.0 - ROUND_OFF) for k in TIMED_KINDS}
+        # the constraints of planner.constraints the problem sets: TOPPRA takes those that
+        # bound sd^2 along the path, with a fraction of their limit each
+        self.constraints = () if problem is None else active(problem)
+        self.factors.update({c.name: np.array([1.0 - ROUND_OFF]) for c in self.constraints
+                             if c.bounds_path_speed})
         self.gridpoints: np.ndarray | None = None
         self.coefficients: PathCoefficients | None = None
         self.solves = 0
@@ -99,6 +106,8 @@ class RetimeSolve:
         self.failure = position_range_failure(self.path, self.limits, self.robot.joint_names)
         if not self.failure and self.problem is not None:
             self.failure = path_clearance_failure(self.problem, self.path)
+        for c in self.constraints:  # what the path's geometry alone breaks
+            self.failure = self.failure or c.path_failure(self.problem, self.path)
         if not self.failure:
             self.gridpoints = make_gridpoints(self.path, self.requested_gridpoints)
             self.coefficients = compute_coefficients(self.robot, self.path, self.gridpoints)
@@ -121,7 +130,7 @@ class RetimeSolve:
         x_lin = None
         passes = LIN_PASSES if np.any(coef.viscous != 0) else 1
         for _ in range(passes):
-            rows = build_rows(coef, limits, x_lin)
+            rows = self._with_constraints(build_rows(coef, limits, x_lin))
             profile = self.profile = run_toppra(self.path, self.gridpoints, rows,
                                                 self.sd_start, self.sd_end)
             self.solves += 1
@@ -140,6 +149,16 @@ class RetimeSolve:
             self.progress({"iteration": self.solves, "objective": traj.duration,
                            "elapsed": time.perf_counter() - self._started})
         return True
+
+    def _with_constraints(self, rows):
+        """``rows`` with the bounds of ``sd^2`` of the problem's constraints added."""
+        x_max = rows.x_max
+        for c in (c for c in self.constraints if c.bounds_path_speed):
+            bound = c.path_speed_bound(self.problem, self.coefficients.q,
+                                       self.coefficients.qs, float(self.factors[c.name][0]))
+            if bound is not None:
+                x_max = np.minimum(x_max, bound)
+        return dataclasses.replace(rows, x_max=x_max)
 
     def _stalled(self, x: np.ndarray, limits: Limits) -> str:
         """Why a profile stops on a whole interval (infinite duration)."""
@@ -163,15 +182,17 @@ class RetimeSolve:
         exceeded (per joint, by the kind's rule with the fraction handed to TOPPRA as
         the reference: TOPPRA saturates it at the gridpoints)."""
         what = []
-        for name in TIMED_KINDS:
+        for name in (*TIMED_KINDS, *(c.name for c in self.constraints if c.bounds_path_speed)):
+            if name not in check.window:
+                continue
             over = check.over(name).any(axis=0)
             if not np.any(over):
                 continue
             usage = check.per_item(name)
             f = self.factors[name]
             f[over] = kind(name).tightened(f[over], usage[over], MARGIN)
-            what += [f"the {name} limit of {self.robot.joint_names[j]}"
-                     for j in np.flatnonzero(over)]
+            items = check.items[name]
+            what += [f"the {name} limit of {items[j]}" for j in np.flatnonzero(over)]
         return ", ".join(what)
 
     def resolve(self) -> bool:

@@ -123,7 +123,7 @@ def fill_constraint_numbers(problem, built, factors: dict, lbg: np.ndarray,
         kernel = constraint_kernel(s.model, s.scheme, name)
         p[lay.p_constraint[name]] = c.parameters(problem)
         for place, rows in lay.constraint_rows[name].items():
-            low, high = c.row_bounds(factors[name][place][:, kernel.items])
+            low, high = c.row_bounds(problem, factors[name][place][:, kernel.items])
             lbg[rows], ubg[rows] = low, high
 
 
