@@ -7,11 +7,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from planner.limits import Limits
+from planner.pinocchio_model import to_pinocchio
 from planner.retime.jerk.compose import compose, timing_poly
 from planner.retime.jerk.path_expr import path_derivatives_function
 from planner.retime.jerk.timing import retime_jerk
-from planner.limits import Limits
-from planner.pinocchio_model import to_pinocchio
 from planner.retime.path import build_path
 
 WAYPOINTS = [[0, 0, 0, 0, 0], [0.4, -0.6, -0.05, 0.2, 0.3], [1.0, -0.3, -0.12, 0.6, 0.6],
