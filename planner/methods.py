@@ -80,7 +80,7 @@ def fatrop_refusals(problem: Problem) -> list[Refusal]:
     if problem.obstacles:
         out.append((key, "fatrop does not support obstacles (use solver ipopt)"))
     for c in active(problem):
-        out.append((key, f"fatrop does not support {c.key} (use solver ipopt)"))
+        out.append((key, f"fatrop does not support {c.key or c.name} (use solver ipopt)"))
     return out
 
 
@@ -125,8 +125,9 @@ def jerk_retime_refusals(problem: Problem) -> list[Refusal]:
 
     for c in active(problem):
         if c.name not in ("jerk", "effort_rate"):
-            out.append((c.key, f"{why}, the jerk-limited timing does not support {c.key} "
-                               "(plan without the jerk limit, or with method collocation)"))
+            key = c.key or c.name
+            out.append((key, f"{why}, the jerk-limited timing does not support {key} (plan "
+                             "without the jerk limit, or with method collocation)"))
     return out
 
 

@@ -100,7 +100,7 @@ def duration_hint(problem: Problem, solve: Method,
 
 def compute_baseline(result: PlanResult) -> dict[str, Any]:
     """TOPPRA's minimum time along the straight joint line from the start to the planned
-    final positions, under the same limits.
+    final positions, under the same limits (the tool's speed and tilt included).
 
     Returns:
         {'method', 'duration' [s] or None, 'ratio' (planned / baseline) or None} and,
@@ -127,7 +127,8 @@ def compute_baseline(result: PlanResult) -> dict[str, Any]:
     try:
         from planner import retime
 
-        base = retime.straight_line(problem.robot, q_start, q_final, limits, problem.retime)
+        base = retime.straight_line(problem.robot, q_start, q_final, limits, problem.retime,
+                                    tool_limits=problem.tool_limits)
     except PlannerError as exc:
         out["error"] = str(exc)
         return out

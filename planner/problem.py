@@ -198,6 +198,9 @@ class Problem:
             with, else 1. It stays None for limits given directly.
         tool_limits: bounds on the tool's speed and tilt (``limits.tool_speed``,
             ``limits.tool_tilt``), none by default.
+        constraints: constraints of this problem beyond the registered ones
+            (:class:`planner.constraints.Constraint` instances, each with its own name):
+            the extension point for a limit of a script's own.
     """
 
     robot: Robot
@@ -219,8 +222,10 @@ class Problem:
     scales: LimitScales | None = None
     clearance: float = option(DEFAULT_CLEARANCE, key="clearance", nonnegative=True, high=1.0)
     tool_limits: ToolLimits = field(default_factory=ToolLimits)
+    constraints: tuple = ()
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "constraints", tuple(self.constraints))
         object.__setattr__(self, "obstacles", tuple(
             Sphere(ob[0], ob[1]) if isinstance(ob, tuple) else ob for ob in self.obstacles))
         derived = self.limits is None or (self.limits.scales is not None

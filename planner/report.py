@@ -61,6 +61,7 @@ def summary_text(result: PlanResult, usage: LimitUsage | None = None, *,
         lines.append("")
         lines.extend(rate_table(result))
     lines += clearance_lines(result)
+    lines += constraint_lines(result)
     if result.verification:
         lines.append("")
         lines.extend(certificate_lines(result.verification))
@@ -72,6 +73,18 @@ def summary_text(result: PlanResult, usage: LimitUsage | None = None, *,
         lines.append("notes:")
         lines.extend(f"  - {n}" for n in result.notes)
     return "\n".join(lines)
+
+
+def constraint_lines(result: PlanResult) -> list[str]:
+    """One line per constraint of :mod:`planner.constraints` that the problem sets and
+    whose items are not the joints (the tool speed, the tilt): its own report line, with
+    the worst usage of the check between points."""
+    from planner.constraints import active
+
+    worst = (result.verification or {}).get("worst_usage") or {}
+    lines = [c.report_line(result.problem, worst[c.name]) for c in active(result.problem)
+             if not c.per_joint and c.name in worst]
+    return [""] + lines if lines else []
 
 
 def phase_timings(result: PlanResult, given: dict[str, float | None] | None = None

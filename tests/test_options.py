@@ -73,7 +73,10 @@ def test_every_scenario_key_is_documented():
     from pathlib import Path
 
     doc = (Path(__file__).resolve().parents[1] / "docs" / "scenario-format.md").read_text()
-    for cls in (CollocationOptions, RetimeOptions, LimitScales, Problem):
+    from planner.limits import RateLimits, ToolLimits, ToolTilt
+
+    for cls in (CollocationOptions, RetimeOptions, LimitScales, RateLimits, ToolLimits,
+                ToolTilt, Problem):
         for spec in fields_with_spec(cls).values():
             if spec.key is not None:
                 assert spec.name in doc, spec.key

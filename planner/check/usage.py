@@ -184,7 +184,8 @@ class Check:
 def check_trajectory(traj: Trajectory, limits: Limits, *, problem=None,
                      per_interval: int = PER_INTERVAL,
                      tolerance: float = TOLERANCE) -> Check:
-    """Check ``traj`` on the dense grid against every registered kind that applies.
+    """Check ``traj`` on the dense grid against every registered kind that applies, and
+    the problem's own constraints (``Problem.constraints``).
 
     Args:
         traj: the trajectory.
@@ -196,6 +197,7 @@ def check_trajectory(traj: Trajectory, limits: Limits, *, problem=None,
     grid = dense_grid(traj, per_interval)
     ctx = CheckContext(robot=traj.robot, limits=limits, problem=problem)
     kinds = {name: k for name, k in registered().items() if k.applies(ctx)}
+    kinds.update({c.name: c for c in getattr(problem, "constraints", ())})  # a problem's own
     window = {name: grid.window(k.usage(grid.samples, ctx, grid)) for name, k in kinds.items()}
     items = {name: k.items(ctx) for name, k in kinds.items()}
     times = grid.samples.t.reshape(grid.intervals, per_interval + 1)

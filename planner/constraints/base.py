@@ -25,7 +25,9 @@ usage everywhere, and a method tightens ``f`` where it is exceeded and solves ag
 ends), and the check then only confirms it.
 
 Adding a constraint is one file in this folder (imported automatically) that
-subclasses :class:`Constraint` and registers an instance with :func:`register`; see
+subclasses :class:`Constraint` and registers an instance with
+:func:`register_constraint` (then every problem it ``applies`` to has it); or, from a
+script, an instance in ``Problem.constraints`` (that problem only). See
 ``docs/architecture.md``.
 """
 
@@ -138,8 +140,10 @@ def constraints() -> dict[str, Constraint]:
 
 
 def active(problem: Problem) -> tuple[Constraint, ...]:
-    """The constraints ``problem`` sets, in registration order."""
-    return tuple(c for c in _CONSTRAINTS.values() if c.applies_to(problem))
+    """The constraints ``problem`` sets: the registered ones that apply to it, in
+    registration order, then its own (``Problem.constraints``)."""
+    own = tuple(getattr(problem, "constraints", ()))
+    return tuple(c for c in _CONSTRAINTS.values() if c.applies_to(problem)) + own
 
 
 def bound_fraction(value: np.ndarray, bound: np.ndarray | None) -> np.ndarray:

@@ -167,6 +167,7 @@ def trajectory_meta(result: PlanResult, usage: LimitUsage, out_dir: Path,
         "limits": problem.limits.per_joint(traj.joint_names),
         "scales": None if problem.scales is None else (problem.limits.scale_dict()
                                                        or dataclasses.asdict(problem.scales)),
+        "tool_limits": tool_limits_meta(problem),
         "baseline": result.baseline,
         "target_times": list(result.target_times),
         "verification": result.verification,
@@ -175,6 +176,15 @@ def trajectory_meta(result: PlanResult, usage: LimitUsage, out_dir: Path,
         "obstacles": [obstacle_mapping(ob) for ob in problem.obstacles],
         "clearance": clearance_meta(problem, traj),
     }
+
+
+def tool_limits_meta(problem) -> dict:
+    """``{"tool_speed": [m/s] or None, "tool_tilt": {"axis", "angle" [rad]} or None}``."""
+    tool = problem.tool_limits
+    tilt = tool.tool_tilt
+    return {"tool_speed": tool.tool_speed,
+            "tool_tilt": None if tilt is None else {"axis": tilt.unit_axis.tolist(),
+                                                    "angle": tilt.angle}}
 
 
 __all__ = ["OUTPUT_FILES", "relative_to", "trajectory_meta", "write_outputs"]

@@ -22,7 +22,7 @@ import numpy as np
 
 import planner.retime._toppra  # noqa: F401  (first: toppra without matplotlib.pyplot)
 from planner.errors import InputError
-from planner.limits import Limits
+from planner.limits import Limits, ToolLimits
 from planner.problem import JointTarget, Problem, RetimeOptions, ToolTarget
 from planner.result import PlanResult, Status
 from planner.retime.method import RetimeSolve
@@ -40,7 +40,8 @@ def _speed(name: str, value: float) -> float:
 
 def retime_waypoints(robot: Robot, waypoints, limits: Limits,
                      options: RetimeOptions = DEFAULT_OPTIONS, *, problem: Problem | None = None,
-                     progress: Callable[[dict], None] | None = None) -> PlanResult:
+                     progress: Callable[[dict], None] | None = None,
+                     tool_limits: ToolLimits | None = None) -> PlanResult:
     """Time-optimal timing of the spline through ``waypoints``.
 
     Args:
@@ -52,6 +53,8 @@ def retime_waypoints(robot: Robot, waypoints, limits: Limits,
         problem: the problem to attach to the result (default: one built from the
             arguments).
         progress: called with {'iteration', 'objective', 'elapsed'} after each solve.
+        tool_limits: the tool's speed and tilt limits of the problem built (none by
+            default).
 
     Returns:
         A successful PlanResult: ``objective`` the duration [s], ``scheme`` 'toppra',
@@ -69,24 +72,26 @@ def retime_waypoints(robot: Robot, waypoints, limits: Limits,
         wp = path.waypoints
         problem = Problem(robot, JointTarget(wp[0]), JointTarget(wp[-1]), limits=limits,
                           method="retime", path=tuple(wp[1:-1]), retime=options,
-                          name="retime")
+                          name="retime", tool_limits=tool_limits or ToolLimits())
     return RetimeSolve(problem, path, sd_start=sd_start, sd_end=sd_end,
                        gridpoints=options.gridpoints, notes=notes, limits=limits,
                        progress=progress).run()
 
 
 def straight_line(robot: Robot, q_start, q_goal, limits: Limits,
-                  options: RetimeOptions = DEFAULT_OPTIONS) -> PlanResult:
+                  options: RetimeOptions = DEFAULT_OPTIONS, *,
+                  tool_limits: ToolLimits | None = None) -> PlanResult:
     """Time-optimal timing of the straight joint-space line from ``q_start`` to ``q_goal``
-    (each shape (n,)), at rest at both ends unless ``options`` give path speeds: the
-    baseline of minimum-time plans and the collocation's warm start."""
+    (each shape (n,)), at rest at both ends unless ``options`` give path speeds, under
+    ``limits`` and ``tool_limits``: the baseline of minimum-time plans and the
+    collocation's warm start."""
     ends = [np.ravel(np.asarray(q, float)) for q in (q_start, q_goal)]
     for name, q in zip(("start", "goal"), ends, strict=True):
         if q.shape != (robot.n,):
             raise InputError(f"must have {robot.n} positions, got {q.size}",
                              key=f"{name}.positions")
     waypoints = np.vstack(ends)
-    return retime_waypoints(robot, waypoints, limits, options)
+    return retime_waypoints(robot, waypoints, limits, options, tool_limits=tool_limits)
 
 
 def _end_speed(path: JointPath, target: JointTarget, option: float, end: str) -> float:

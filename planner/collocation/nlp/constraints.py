@@ -1,6 +1,6 @@
 """The rows of the constraints of :mod:`planner.constraints` in the collocation NLP.
 
-Each constraint a problem sets (its name in ``Structure.constraints``) becomes one block:
+Each constraint a problem sets (in ``Structure.constraints``) becomes one block:
 its point rows at every node and (Hermite–Simpson) midpoint, or its interval rows on
 every mesh interval, with its parameters in the NLP's parameter vector. The kernels are
 SX functions of the scaled variables of one place (:class:`ConstraintKernel`), made once
@@ -19,7 +19,6 @@ import numpy as np
 
 from planner import caches
 from planner.collocation.nlp.blocks import Block
-from planner.constraints import constraints
 
 
 @dataclass(frozen=True, eq=False)
@@ -39,12 +38,12 @@ class ConstraintKernel:
 
 
 @caches.memoize("collocation.constraint_kernels", 64)
-def constraint_kernel(model, scheme_name: str, name: str) -> ConstraintKernel:
-    """The kernel of the constraint ``name`` on ``model`` with the scheme ``scheme_name``."""
+def constraint_kernel(model, scheme_name: str, c) -> ConstraintKernel:
+    """The kernel of the constraint ``c`` on ``model`` with the scheme ``scheme_name``."""
     from planner.collocation.nlp.kernels import build_kernels
 
     k = build_kernels(model, scheme_name)
-    c = constraints()[name]
+    name = c.name
     size = c.parameter_size(model)
     p = ca.SX.sym("p", size)
     if c.place == "point":
@@ -76,9 +75,9 @@ def add_constraint_blocks(lay, structure, interval_vars: np.ndarray,
     are (places, rows) row indices, ``lay.p_constraint[name]`` the parameter indices)."""
     lay.constraint_rows, lay.p_constraint = {}, {}
     blocks = []
-    for name in structure.constraints:
-        kernel = constraint_kernel(structure.model, structure.scheme, name)
-        c = constraints()[name]
+    for c in structure.constraints:
+        name = c.name
+        kernel = constraint_kernel(structure.model, structure.scheme, c)
         par = lay.np + np.arange(kernel.parameters)
         lay.np += kernel.parameters
         lay.p_constraint[name] = par
@@ -105,10 +104,9 @@ def ones(lay, structure) -> dict[str, dict[str, np.ndarray]]:
     """The enforced fractions of every constraint at every place: all 1, each array
     (places, items)."""
     out = {}
-    for name in structure.constraints:
-        c = constraints()[name]
-        items = int(constraint_kernel(structure.model, structure.scheme, name).items.max()) + 1
-        out[name] = {place: np.ones((lay.N + 1 if place == "node" else lay.N, items))
+    for c in structure.constraints:
+        items = int(constraint_kernel(structure.model, structure.scheme, c).items.max()) + 1
+        out[c.name] = {place: np.ones((lay.N + 1 if place == "node" else lay.N, items))
                      for place in places_of(lay, c.place)}
     return out
 
@@ -118,9 +116,9 @@ def fill_constraint_numbers(problem, built, factors: dict, lbg: np.ndarray,
     """The bounds (from ``factors``, the enforced fractions) and the parameters of every
     constraint row of ``built`` (in place)."""
     lay, s = built.layout, built.structure
-    for name in s.constraints:
-        c = constraints()[name]
-        kernel = constraint_kernel(s.model, s.scheme, name)
+    for c in s.constraints:
+        name = c.name
+        kernel = constraint_kernel(s.model, s.scheme, c)
         p[lay.p_constraint[name]] = c.parameters(problem)
         for place, rows in lay.constraint_rows[name].items():
             low, high = c.row_bounds(problem, factors[name][place][:, kernel.items])
@@ -131,8 +129,6 @@ def tighten_constraints(factors: dict, check, margin: float, midpoints: bool) ->
     """Lower the enforced fractions of each constraint on every interval where
     ``check`` found it exceeded (its kind's rule, the usage at the interval's
     collocation points as the reference), in place; the names of those tightened."""
-    from planner.constraints import constraints as registered
-
     per = check.per_interval
     points = [0, per // 2, per] if midpoints else [0, per]
     tightened = []
@@ -143,7 +139,7 @@ def tighten_constraints(factors: dict, check, margin: float, midpoints: bool) ->
         if not np.any(over):
             continue
         with np.errstate(divide="ignore", invalid="ignore"):
-            new = registered()[name].tightened(check.at_samples(name, points),
+            new = check.kinds[name].tightened(check.at_samples(name, points),
                                                check.usage(name), margin)
         for j, i in zip(*np.nonzero(over), strict=True):
             for place, f in by_place.items():

@@ -45,8 +45,9 @@ class Structure:
             :data:`planner.collocation.nlp.clearance.KINDS` (empty: none); the obstacles'
             numbers are parameters, set per solve.
         clearance_between: whether the clearance bound between points is a constraint.
-        constraints: the names of the constraints of :mod:`planner.constraints` the
-            problem sets (their rows: :mod:`planner.collocation.nlp.constraints`).
+        constraints: the constraints of :mod:`planner.constraints` the problem sets
+            (their rows: :mod:`planner.collocation.nlp.constraints`); their numbers are
+            parameters.
     """
 
     model: RobotModel
@@ -58,7 +59,7 @@ class Structure:
     interior: bool = True
     obstacle_kinds: tuple[tuple[str, int], ...] = ()
     clearance_between: bool = True
-    constraints: tuple[str, ...] = ()
+    constraints: tuple = ()
 
     @property
     def intervals(self) -> int:
@@ -101,7 +102,7 @@ def structure_of(problem: Problem) -> Structure:
         interior=setting(problem, "interior_bounds"),
         obstacle_kinds=counts,
         clearance_between=bool(setting(problem, "clearance_between_points")),
-        constraints=tuple(c.name for c in active(problem)),
+        constraints=active(problem),
     )
 
 

@@ -1,0 +1,123 @@
+"""The constraint model's extension point, as ``docs/architecture.md`` shows it: a small
+constraint written in a script (a bound on the tool's vertical speed) given to a
+problem, planned by the collocation and the retiming, and checked independently
+(Pinocchio's forward kinematics of the exported rows at 1 kHz); and what the model
+promises of the shipped constraints."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import planner
+from planner.constraints import Constraint, active, constraints
+from planner.pinocchio_model import to_pinocchio
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+# -- the example of docs/architecture.md ("How to add a constraint"), as written there --
+
+class ToolVerticalSpeed(Constraint):
+    """|d z_tool / dt| <= limit [m/s]: the tool origin's vertical speed."""
+
+    name = "tool_vertical_speed"
+    unit_word = "vertical speed limit"
+    per_joint = False  # one item, the tool
+    place = "point"  # rows at every collocation point
+
+    def __init__(self, limit: float) -> None:
+        self.limit = limit
+
+    def applies(self, ctx):
+        return True
+
+    def items(self, ctx):
+        return ("tool",)
+
+    def usage(self, samples, ctx, grid=None):  # (samples, items) fractions of the limit
+        from planner.constraints.tool_speed import tool_velocity_function
+
+        (v,) = ctx.robot.evaluate_batch(tool_velocity_function(ctx.robot.model),
+                                        samples.q, samples.qd)
+        return np.abs(v[:, 2:3]) / self.limit
+
+    def parameter_size(self, model):
+        return 1
+
+    def parameters(self, problem):
+        return np.array([1.0 / self.limit])
+
+    def point_rows(self, model, q, qd, qdd, p):  # CasADi: rows within -f..f
+        from planner.constraints.tool_speed import tool_velocity_expr
+
+        return tool_velocity_expr(model, q, qd)[2] * p[0]
+
+    def row_items(self, model, scheme):
+        return np.zeros(1, int)  # the one row belongs to item 0
+
+    def path_speed_bound(self, problem, q, qs, factor):  # TOPPRA: sd^2 <= bound
+        from planner.constraints.tool_speed import tool_velocity_function
+
+        (v,) = problem.robot.evaluate_batch(tool_velocity_function(problem.robot.model), q, qs)
+        with np.errstate(divide="ignore"):
+            return (factor * self.limit / np.abs(v[:, 2])) ** 2
+
+    bounds_path_speed = True
+
+
+# ---------------------------------------------------------------------------------------
+
+LIMIT = 0.15  # [m/s]; the reference motion lowers the tool at up to about 0.44 m/s
+
+
+def vertical_speeds(robot, traj, rate=1000.0) -> np.ndarray:
+    """Mean vertical speed of the tool over each 1 ms step, from Pinocchio's forward
+    kinematics of the trajectory's rows (a mean never exceeds a bound held throughout)."""
+    t = np.arange(0.0, traj.duration, 1.0 / rate)
+    q = traj.evaluate(t).q
+    pm, frame = to_pinocchio(robot.model)
+    data = pm.createData()
+    z = []
+    for row in q:
+        pin.framesForwardKinematics(pm, data, row)
+        z.append(data.oMf[frame].translation[2])
+    return np.abs(np.diff(z)) * rate
+
+
+@pytest.mark.parametrize("scenario", ["reference.yaml", "retime.yaml"])
+def test_a_constraint_of_a_script_plans_in_both_methods(scenario):
+    problem = planner.load_scenario(ROOT / "scenarios" / scenario)
+    free = planner.plan(problem)
+    assert np.max(vertical_speeds(problem.robot, free.trajectory)) > 2 * LIMIT
+    limited = dataclasses.replace(problem, constraints=(ToolVerticalSpeed(LIMIT),))
+    result = planner.plan(limited)
+    assert result.success, result.message
+    speeds = vertical_speeds(problem.robot, result.trajectory)
+    assert np.max(speeds) <= LIMIT * 1.001  # the check's tolerance
+    assert np.max(speeds) > 0.98 * LIMIT  # it binds
+    assert result.verification["worst_usage"]["tool_vertical_speed"] <= 1.001
+    assert result.duration > free.duration
+    # the registry knows what the stage form does not
+    fatrop = dataclasses.replace(limited, collocation=dataclasses.replace(
+        limited.collocation, scheme="trapezoidal", solver="fatrop"))
+    if problem.method == "collocation":
+        assert ("collocation.solver", "fatrop does not support tool_vertical_speed "
+                "(use solver ipopt)") in planner.methods.refusals(fatrop)
+
+
+def test_the_shipped_constraints_are_registered_and_apply_only_when_set():
+    names = list(constraints())
+    assert names[:2] == ["jerk", "effort_rate"]
+    assert {"tool_speed", "tool_tilt"} <= set(names)
+    problem = planner.load_scenario(ROOT / "scenarios" / "reference.yaml")
+    assert active(problem) == ()
+    jerk = planner.load_scenario(ROOT / "scenarios" / "pick_and_place_jerk.yaml")
+    assert [c.name for c in active(jerk)] == ["jerk", "effort_rate"]
+    for c in constraints().values():  # each says where its rows go and what guards them
+        assert c.place in ("point", "interval") and c.between in ("bounded", "checked")
+        assert c.key.startswith("limits.")
