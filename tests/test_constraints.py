@@ -14,63 +14,26 @@ import pinocchio as pin
 import pytest
 
 import planner
-from planner.constraints import Constraint, active, constraints
+from planner.constraints import active, constraints
 from planner.pinocchio_model import to_pinocchio
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-# -- the example of docs/architecture.md ("How to add a constraint"), as written there --
+def _example_class():
+    """The class of the python block of ``docs/architecture.md``'s "How to add a
+    constraint", executed as written (its ``__main__`` part, a plan, is the docs test's)."""
+    from docs_blocks import blocks
 
-class ToolVerticalSpeed(Constraint):
-    """|d z_tool / dt| <= limit [m/s]: the tool origin's vertical speed."""
-
-    name = "tool_vertical_speed"
-    unit_word = "vertical speed limit"
-    per_joint = False  # one item, the tool
-    place = "point"  # rows at every collocation point
-
-    def __init__(self, limit: float) -> None:
-        self.limit = limit
-
-    def applies(self, ctx):
-        return True
-
-    def items(self, ctx):
-        return ("tool",)
-
-    def usage(self, samples, ctx, grid=None):  # (samples, items) fractions of the limit
-        from planner.constraints.tool_speed import tool_velocity_function
-
-        (v,) = ctx.robot.evaluate_batch(tool_velocity_function(ctx.robot.model),
-                                        samples.q, samples.qd)
-        return np.abs(v[:, 2:3]) / self.limit
-
-    def parameter_size(self, model):
-        return 1
-
-    def parameters(self, problem):
-        return np.array([1.0 / self.limit])
-
-    def point_rows(self, model, q, qd, qdd, p):  # CasADi: rows within -f..f
-        from planner.constraints.tool_speed import tool_velocity_expr
-
-        return tool_velocity_expr(model, q, qd)[2] * p[0]
-
-    def row_items(self, model, scheme):
-        return np.zeros(1, int)  # the one row belongs to item 0
-
-    def path_speed_bound(self, problem, q, qs, factor):  # TOPPRA: sd^2 <= bound
-        from planner.constraints.tool_speed import tool_velocity_function
-
-        (v,) = problem.robot.evaluate_batch(tool_velocity_function(problem.robot.model), q, qs)
-        with np.errstate(divide="ignore"):
-            return (factor * self.limit / np.abs(v[:, 2])) ** 2
-
-    bounds_path_speed = True
+    page = ROOT / "docs" / "architecture.md"
+    code = next(b.code for b in blocks(page) if "class ToolVerticalSpeed" in b.code)
+    scope = {"__name__": "architecture_example"}
+    exec(compile(code, str(page), "exec"), scope)  # noqa: S102 -- the page's own example
+    return scope["ToolVerticalSpeed"]
 
 
-# ---------------------------------------------------------------------------------------
+ToolVerticalSpeed = _example_class()
+
 
 LIMIT = 0.15  # [m/s]; the reference motion lowers the tool at up to about 0.44 m/s
 
