@@ -1,12 +1,17 @@
 """Jerk limits: solve time and duration against the plans without them, in one process,
 and the same motion smoothed the dynamics-blind way (Ruckig) with its effort usage.
 
+The collocation rows are ``planner.plan`` on the reference problem with jerk (and
+effort-rate) limits as constraints of the one transcription, against the same call
+without them; the retiming rows are the jerk-limited timing of a spline against TOPPRA's.
+
 Run once: ``.venv/bin/python benchmarks/bench_jerk.py``; it replaces the ``bench_jerk``
 section of RESULTS.md. Timings are wall times on a shared machine: compare the ratios.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from pathlib import Path
 
@@ -15,11 +20,10 @@ import ruckig
 from results import machine, write_section
 
 import planner
-from planner.jerk.collocation import plan_jerk
-from planner.retime.jerk.timing import retime_jerk
 from planner.jerk.usage import trajectory_jerk_usage
 from planner.limits import Limits
 from planner.retime import retime_waypoints
+from planner.retime.jerk.timing import retime_jerk
 from planner.retime.path import build_path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -56,20 +60,36 @@ def main() -> None:
     header = machine(["casadi", "toppra", "ruckig"])
     robot = planner.load_robot(ROOT / "models" / "chula2.yaml")
     L = Limits.from_model(robot.model)
-    ends = (np.zeros(5), GOAL, L.lower, L.upper, L.velocity, L.acceleration, L.effort)
     scenario = planner.load_scenario(ROOT / "scenarios" / "reference.yaml")
-    ref, t_ref = timed(lambda: planner.plan(scenario))
+
+    def with_limits(problem, N, scheme, jerk=JERK, rate=None):
+        limits = dataclasses.replace(problem.limits, jerk=jerk, effort_rate=rate)
+        return dataclasses.replace(problem, limits=limits, collocation=dataclasses.replace(
+            problem.collocation, intervals=N, scheme=scheme))
+
+    planner.plan(with_limits(scenario, 50, "hermite_simpson"))  # untimed: compiles kernels
     rows = []
-    for N, guess in ((50, "retime"), (50, "seven_segment"), (100, "seven_segment")):
-        (traj, st), t_jerk = timed(lambda N=N, g=guess: plan_jerk(robot, *ends, JERK,
-                                                                 intervals=N, guess=g))
-        rows.append((f"collocation, guess {guess}", N, "jerk", st.duration, ref.duration,
-                     st.iterations, st.solves, t_jerk, t_ref))
+    for N, scheme in ((50, "hermite_simpson"), (100, "hermite_simpson"), (50, "trapezoidal")):
+        free = dataclasses.replace(scenario, collocation=dataclasses.replace(
+            scenario.collocation, intervals=N, scheme=scheme))
+        ref, t_ref = timed(lambda p=free: planner.plan(p))
+        res, t_jerk = timed(lambda N=N, sc=scheme: planner.plan(with_limits(scenario, N, sc)))
+        assert res.success, res.message
+        rows.append((f"collocation, {scheme}", N, "jerk", res.duration, ref.duration,
+                     res.iterations, res.intervals, t_jerk, t_ref))
+        if N == 100:
+            traj = res.trajectory
     usage = trajectory_jerk_usage(traj, JERK, np.ones(5))
     rate = np.round(0.6 * usage.peak["effort_rate"], 1)
-    (_, st), t_rate = timed(lambda: plan_jerk(robot, *ends, JERK, rate, intervals=50))
-    rows.append(("collocation, guess seven_segment", 50, "jerk + effort rate", st.duration,
-                 ref.duration, st.iterations, st.solves, t_rate, t_ref))
+    free = dataclasses.replace(scenario, collocation=dataclasses.replace(
+        scenario.collocation, intervals=50))
+    ref, t_ref = timed(lambda: planner.plan(free))
+    res, t_rate = timed(lambda: planner.plan(with_limits(scenario, 50, "hermite_simpson",
+                                                         rate=rate)))
+    assert res.success, res.message
+    rows.append(("collocation, hermite_simpson", 50, "jerk + effort rate", res.duration,
+                 ref.duration, res.iterations, res.intervals, t_rate, t_ref))
+    L = Limits.from_model(robot.model)
     path, _ = build_path(np.vstack(PATH), L, robot.joint_names)
     top, t_top = timed(lambda: retime_waypoints(robot, np.vstack(PATH), L))
     for N in (50, 100):
@@ -77,7 +97,7 @@ def main() -> None:
             robot, path, L.lower, L.upper, L.velocity, L.acceleration, L.effort, JERK,
             intervals=N))
         rows.append(("retime (3-segment spline)", N, "jerk", st.duration, top.duration,
-                     st.iterations, st.solves, t_rj, t_top))
+                     st.iterations, st.intervals, t_rj, t_top))
     r_dur, r_use = ruckig_motion(robot, L, np.zeros(5), GOAL)
     plans = []  # the shipped scenarios through planner.plan, without and with jerk limits
     for base, smooth in SCENARIO_PAIRS:
@@ -89,20 +109,20 @@ def main() -> None:
 
     lines = [header, "", "Chula 2, jerk limits [500, 800, 200, 2000, 2000] (rad/s^3, m/s^3),"
              " nominal velocity, acceleration and effort limits; rest to rest with zero "
-             "acceleration. Baselines in the same process: the reference scenario's "
-             "jerk-free plan (hermite_simpson, N = 50, compiled kernels) and TOPPRA's "
-             "retiming of the same spline. Wall times include building the NLP and, for "
-             "the jerk collocation, its guess (seven_segment: the slowed unit profile; "
-             "retime: the jerk-limited retiming of the straight line). The machine was "
-             "shared with other jobs.", "",
+             "acceleration. Baselines in the same process: `planner.plan` on the reference "
+             "scenario without the jerk limits on the same scheme and first mesh (compiled "
+             "kernels, the TOPPRA baseline included in both) and TOPPRA's retiming of the "
+             "same spline. Wall times of whole calls, each after an untimed plan that "
+             "compiled the kernels; `intervals` is the final mesh (after refinement) for the "
+             "collocation, the timing's N for the retiming.", "",
              "| method | N | limits | duration [s] | baseline duration [s] | duration ratio "
-             "| iterations | solves | time [s] | baseline time [s] | time ratio |",
+             "| iterations | intervals | time [s] | baseline time [s] | time ratio |",
              "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for m, N, what, d, bd, it, so, t, bt in rows:
         lines.append(f"| {m} | {N} | {what} | {d:.6f} | {bd:.6f} | {d / bd:.4f} | {it} | {so} "
                      f"| {t:.2f} | {bt:.2f} | {t / bt:.1f} |")
     lines += ["", "Effort-rate limits of the 'jerk + effort rate' row: 0.6 of the peaks of the "
-              f"N = 100 plan without them, {rate.tolist()} N m/s (N/s for d3).",
+              f"N = 100 jerk-limited plan without them, {rate.tolist()} N m/s (N/s for d3).",
               "", "The same rest-to-rest motion made smooth without dynamics (Ruckig, "
               "synchronised, same velocity, acceleration and jerk limits): "
               f"{r_dur:.6f} s, effort usage under the true dynamics "

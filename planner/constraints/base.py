@@ -124,6 +124,24 @@ class Constraint(LimitKind):
         return f"{self.name}: worst usage {worst:.4g} of the {self.unit_word}"
 
 
+class JointBound(Constraint):
+    """A bound ``|x_i| <= B_i`` per joint held in the limits in force
+    (``Limits.<name>``, None when no joint has one, +inf for a joint without): rows
+    ``x_i / B_i`` with ``1 / B_i`` (0 for none) as parameters, the items the joints."""
+
+    def bound(self, limits) -> np.ndarray | None:
+        return getattr(limits, self.name, None)
+
+    def applies(self, ctx):
+        return self.bound(ctx.limits) is not None
+
+    def parameter_size(self, model):
+        return model.n
+
+    def parameters(self, problem):
+        return inverse_bounds(self.bound(problem.limits), problem.robot.n)
+
+
 _CONSTRAINTS: dict[str, Constraint] = {}
 
 

@@ -14,12 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from planner.constraints.base import (
-    Constraint,
-    bound_fraction,
-    inverse_bounds,
-    register_constraint,
-)
+from planner.constraints.base import JointBound, bound_fraction, register_constraint
 from planner.constraints.jerk import grid_jerk, interval_jerks
 
 
@@ -36,27 +31,18 @@ def effort_rate_of(model, q, qd, qdd, qddd):
     return effort_rate_expr(rnea, q, qd, qdd, qddd)
 
 
-class EffortRateLimit(Constraint):
+class EffortRateLimit(JointBound):
     name = "effort_rate"
     unit_word = "effort-rate limit"
     key = "limits.effort_rate"
     place = "interval"
     between = "checked"
 
-    def applies(self, ctx):
-        return getattr(ctx.limits, "effort_rate", None) is not None
-
     def usage(self, samples, ctx, grid=None):
         from planner.jerk.usage import effort_rate_batch  # CasADi, built once per robot
 
         rate = effort_rate_batch(ctx.robot, samples.q, samples.qd, samples.qdd, grid_jerk(grid))
         return bound_fraction(rate, ctx.limits.effort_rate)
-
-    def parameter_size(self, model):
-        return model.n
-
-    def parameters(self, problem):
-        return inverse_bounds(problem.limits.effort_rate, problem.robot.n)
 
     def interval_rows(self, model, scheme, start, mid, end, h, p):
         import casadi as ca

@@ -16,12 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from planner.constraints.base import (
-    Constraint,
-    bound_fraction,
-    inverse_bounds,
-    register_constraint,
-)
+from planner.constraints.base import JointBound, bound_fraction, register_constraint
 
 
 def grid_jerk(grid) -> np.ndarray:
@@ -41,24 +36,15 @@ def interval_jerks(scheme, start, mid, end, h) -> list:
     return [acc[1], acc[1] + 2 * acc[2] * h]
 
 
-class JerkLimit(Constraint):
+class JerkLimit(JointBound):
     name = "jerk"
     unit_word = "jerk limit"
     key = "limits.jerk"
     place = "interval"
     between = "bounded"
 
-    def applies(self, ctx):
-        return getattr(ctx.limits, "jerk", None) is not None
-
     def usage(self, samples, ctx, grid=None):
         return bound_fraction(grid_jerk(grid), ctx.limits.jerk)
-
-    def parameter_size(self, model):
-        return model.n
-
-    def parameters(self, problem):
-        return inverse_bounds(problem.limits.jerk, problem.robot.n)
 
     def interval_rows(self, model, scheme, start, mid, end, h, p):
         import casadi as ca

@@ -15,7 +15,7 @@ Its surface:
   points (:func:`planner.check.check_and_resolve`) calls: each velocity, acceleration or
   effort limit exceeded on the dense grid is lowered by the kind's rule;
 - :meth:`~RetimeSolve.verify`, :meth:`~RetimeSolve.explain_failure`;
-- :meth:`~RetimeSolve.run`: all of the above, returning a
+- :meth:`~RetimeSolve.run` (:class:`~planner.solve.MethodSolve`'s): all of the above, returning a
   :class:`~planner.result.PlanResult`, solved or not (never raising for a problem that
   has no timing).
 
@@ -31,7 +31,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from planner.check import MARGIN, PER_INTERVAL, Check, check_and_resolve, kind
+from planner.check import MARGIN, PER_INTERVAL, Check, kind
 from planner.constraints import active
 from planner.limits import Limits
 from planner.problem import Problem
@@ -41,6 +41,7 @@ from planner.retime.coefficients import PathCoefficients, build_rows, compute_co
 from planner.retime.diagnose import end_speed_failure, explain
 from planner.retime.path import JointPath, make_gridpoints, position_range_failure
 from planner.retime.profile import Profile, compose_trajectory, run_toppra
+from planner.solve import MethodSolve
 from planner.trajectory import Trajectory
 
 MAX_SOLVES = 8  # rounds of TOPPRA solves: the first and up to 7 with tightened limits
@@ -49,7 +50,7 @@ ROUND_OFF = 1e-9  # every solve's limits are this much inside, for TOPPRA's roun
 TIMED_KINDS = ("velocity", "acceleration", "effort")  # the limits TOPPRA is given
 
 
-class RetimeSolve:
+class RetimeSolve(MethodSolve):
     """The time-optimal timing of ``path`` for ``problem``.
 
     Args:
@@ -74,18 +75,17 @@ class RetimeSolve:
                  sd_end: float = 0.0, gridpoints: int | None = None,
                  notes: list[str] | None = None, limits: Limits | None = None,
                  progress: Callable[[dict], None] | None = None) -> None:
-        self.problem = problem
+        super().__init__(problem, progress)
         self.robot = problem.robot
         self.limits: Limits = problem.limits if limits is None else limits
         self.path = path
         self.sd_start, self.sd_end = sd_start, sd_end
         self.requested_gridpoints = gridpoints
-        self.progress = progress
         self.notes = list(notes or [])
         self.factors = {k: np.full(self.limits.n, 1.0 - ROUND_OFF) for k in TIMED_KINDS}
         # the constraints of planner.constraints the problem sets: TOPPRA takes those that
         # bound sd^2 along the path, with a fraction of their limit each
-        self.constraints = () if problem is None else active(problem)
+        self.constraints = active(problem)
         self.factors.update({c.name: np.array([1.0 - ROUND_OFF]) for c in self.constraints
                              if c.bounds_path_speed})
         self.gridpoints: np.ndarray | None = None
@@ -104,7 +104,7 @@ class RetimeSolve:
         cannot be timed whatever TOPPRA does."""
         self._started = time.perf_counter()
         self.failure = position_range_failure(self.path, self.limits, self.robot.joint_names)
-        if not self.failure and self.problem is not None:
+        if not self.failure:
             self.failure = path_clearance_failure(self.problem, self.path)
         for c in self.constraints:  # what the path's geometry alone breaks
             self.failure = self.failure or c.path_failure(self.problem, self.path)
@@ -212,13 +212,17 @@ class RetimeSolve:
     def explain_failure(self) -> str:
         return self.failure
 
-    def run(self) -> PlanResult:
-        """Build, time, check between gridpoints (tighten and re-solve while it fails):
-        the result, solved or not."""
-        refinement = None
-        if self.build() and self.attempt():
-            refinement = check_and_resolve(self, MAX_SOLVES - 1)
-        solve_time = time.perf_counter() - self._started - self.build_time
+    # -- the steps of MethodSolve.run ------------------------------------------------
+    max_resolves = MAX_SOLVES - 1
+
+    def prepare(self) -> bool:
+        return self.build()
+
+    def first_solve(self) -> bool:
+        return self.attempt()
+
+    def outcome(self, refinement, solve_time: float) -> PlanResult:
+        """The result of the timing, solved or not."""
         intervals = None if self.gridpoints is None else len(self.gridpoints) - 1
         common = dict(problem=self.problem, method="retime", iterations=self.solves,
                       build_time=self.build_time, solve_time=solve_time, scheme="toppra",

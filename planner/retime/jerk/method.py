@@ -1,13 +1,16 @@
 """The jerk-limited timing of a fixed path behind ``planner.plan`` (``method: retime``
-with a jerk or effort-rate limit in force): :func:`~planner.retime.jerk.timing.retime_jerk`.
+with a jerk or effort-rate limit in force).
 
-:class:`JerkSolve` is its method object. It hands the library function the limits in
-force times its own factors, checks the result between points with the one check of
-every method (:func:`planner.check.check_and_resolve`), lowers a factor where that check
-finds an excess, and returns a :class:`~planner.result.PlanResult` with the common
-verification record. What it cannot plan is refused by the method registry
-(:func:`planner.methods.jerk_retime_refusals`) before it runs. (The collocation plans
-jerk and effort-rate limits in its one transcription: :mod:`planner.constraints`.)
+:class:`JerkSolve` is its method object (a :class:`~planner.solve.MethodSolve`). It
+builds the path and one :class:`~planner.retime.jerk.timing.JerkTiming` (TOPPRA's seed
+and the NLP), solves it under the limits in force times its own factors, checks the
+result between points with the one check of every method
+(:func:`planner.check.check_and_resolve`, 41 samples per interval), lowers a factor
+where that check finds an excess and solves again warm, and returns a
+:class:`~planner.result.PlanResult` with the common verification record. What it cannot
+plan is refused by the method registry (:func:`planner.methods.jerk_retime_refusals`)
+before it runs. (The collocation plans jerk and effort-rate limits in its one
+transcription: :mod:`planner.constraints`.)
 """
 
 from __future__ import annotations
@@ -17,81 +20,85 @@ from collections.abc import Callable
 
 import numpy as np
 
-from planner.check import MARGIN, Check, check_and_resolve, kind
-from planner.errors import NoSolutionError
+from planner.check import MARGIN, Check, kind
 from planner.problem import Problem
 from planner.result import PlanResult, Status, exported_position_usage, verification_record
+from planner.retime.jerk.margins import MARGIN as ROUND_OFF
+from planner.solve import MethodSolve
 from planner.trajectory import Trajectory
 
 KINDS = ("velocity", "acceleration", "effort", "jerk", "effort_rate")  # bounds handed over
-MAX_RESOLVES = 2  # the library functions check their own dense grid first
+MAX_RESOLVES = 6
 
 
-class JerkSolve:
+class JerkSolve(MethodSolve):
     """One jerk-limited timing of ``problem``'s fixed path.
 
     Attributes:
-        limits: the limits in force; ``factors``: kind -> (n,) fractions handed to the
-            library function (1 until the check between points tightens one).
-        stats: the last solve's statistics (``JerkRetimeStats``).
-        failure: why the last solve failed, '' while none did.
+        factors: kind -> (n,) fractions of the limits in force handed to the timing
+            (``1 - ROUND_OFF`` until the check between points tightens one).
+        timing: the :class:`~planner.retime.jerk.timing.JerkTiming` (after
+            :meth:`prepare`).
+        failure: why the last step failed, '' while none did.
     """
+
+    max_resolves = MAX_RESOLVES
 
     def __init__(self, problem: Problem, *,
                  progress: Callable[[dict], None] | None = None) -> None:
-        self.problem = problem
+        super().__init__(problem, progress)
         self.robot = problem.robot
-        self.limits = problem.limits
-        self.progress = progress
-        n = self.limits.n
-        self.factors = {k: np.ones(n) for k in KINDS}
-        self.stats = None
+        self.factors = {k: np.full(self.limits.n, 1.0 - ROUND_OFF) for k in KINDS}
         self.failure = ""
-        self.solves = 0
-        self.iterations = 0
-        self.build_time = 0.0
+        self.timing = None
+        self.path = None
+        self.usage = None
         self._trajectory: Trajectory | None = None
         self._started = time.perf_counter()
-        self.path = None
 
-    def _bounds(self) -> dict[str, np.ndarray | None]:
-        lim, f = self.limits, self.factors
-        out = {"velocity": lim.velocity * f["velocity"],
-               "acceleration": lim.acceleration * f["acceleration"],
-               "effort": lim.effort * f["effort"]}
-        out["jerk"] = (np.full(lim.n, np.inf) if lim.jerk is None else lim.jerk * f["jerk"])
-        out["effort_rate"] = (None if lim.effort_rate is None
-                              else lim.effort_rate * f["effort_rate"])
-        return out
-
-    def attempt(self) -> bool:
-        """One call of the library function under the current bounds; False (with
-        :attr:`failure`) when it found no solution."""
-        from planner.retime.jerk.timing import retime_jerk
-
-        p, b, lim = self.problem, self._bounds(), self.limits
-        try:
-            traj, stats = retime_jerk(self.robot, self.path, lim.lower, lim.upper,
-                                      b["velocity"], b["acceleration"], b["effort"],
-                                      b["jerk"], b["effort_rate"],
-                                      gridpoints=p.retime.gridpoints)
-        except NoSolutionError as exc:
-            self.failure = str(exc)
-            self._trajectory = None
-            return False
-        finally:
-            self.solves += 1
-        self.stats, self._trajectory = stats, traj
-        self.iterations += stats.iterations
-        if self.progress is not None:
-            self.progress({"iteration": self.iterations, "objective": traj.duration,
-                           "elapsed": time.perf_counter() - self._started})
-        return True
-
-    # -- what the check between points calls ----------------------------------------
     @property
     def trajectory(self) -> Trajectory | None:
         return self._trajectory
+
+    def prepare(self) -> bool:
+        """The path (its range and clearance certified first) and the timing's seed and
+        NLP; False (with :attr:`failure`) when no timing can help."""
+        from planner.retime.jerk.timing import JerkTiming
+        from planner.retime.path import build_path, position_range_failure
+
+        p, lim = self.problem, self.limits
+        waypoints = [np.ravel(np.asarray(w, float))
+                     for w in (p.start.positions, *p.path, p.goal.positions)]
+        self.path, notes = build_path(waypoints, lim, self.robot.joint_names)
+        self.notes += notes
+        self.failure = position_range_failure(self.path, lim, self.robot.joint_names)
+        if not self.failure and p.obstacles:
+            from planner.retime.clearance import path_clearance_failure
+
+            self.failure = path_clearance_failure(p, self.path)
+        if not self.failure:
+            jerk = np.full(lim.n, np.inf) if lim.jerk is None else lim.jerk
+            self.timing = JerkTiming(self.robot, self.path, lim.lower, lim.upper,
+                                     lim.velocity, lim.acceleration, lim.effort, jerk,
+                                     lim.effort_rate, gridpoints=p.retime.gridpoints)
+            self.failure = self.timing.failure
+        self.build_time = time.perf_counter() - self._started
+        return not self.failure
+
+    def first_solve(self) -> bool:
+        """One solve under the current factors (warm from the last); False (with
+        :attr:`failure`) when it found none."""
+        factors = {k: self.factors[k] for k in self.timing.bounds}
+        checked = self.timing.solve(factors)
+        if checked is None:
+            self.failure, self._trajectory = self.timing.failure, None
+            return False
+        self._trajectory, *self.usage = checked
+        if self.progress is not None:
+            self.progress({"iteration": self.timing.iterations,
+                           "objective": self._trajectory.duration,
+                           "elapsed": time.perf_counter() - self._started})
+        return True
 
     def tighten(self, check: Check) -> str:
         """Lower each bound the check found exceeded, by the kind's rule."""
@@ -107,59 +114,34 @@ class JerkSolve:
                          for j in np.flatnonzero(over)]
         return ", ".join(what)
 
-    def resolve(self) -> bool:
-        return self.attempt()
-
-    # -- the outcome ----------------------------------------------------------------
-    def run(self) -> PlanResult:
-        """Solve, check between points (tighten and re-solve while it fails): the
-        result, solved or not."""
-        from planner.retime.path import build_path, position_range_failure
-
-        p = self.problem
-        scheme = "jerk_retime"
-        waypoints = [np.ravel(np.asarray(w, float))
-                     for w in (p.start.positions, *p.path, p.goal.positions)]
-        self.path, notes = build_path(waypoints, self.limits, self.robot.joint_names)
-        self.failure = position_range_failure(self.path, self.limits, self.robot.joint_names)
-        if not self.failure and p.obstacles:  # the fixed path is certified clear first
-            from planner.retime.clearance import path_clearance_failure
-
-            self.failure = path_clearance_failure(p, self.path)
-        self.build_time = time.perf_counter() - self._started
-        refinement = None
-        if not self.failure and self.attempt():
-            refinement = check_and_resolve(self, MAX_RESOLVES)
-        solve_time = time.perf_counter() - self._started - self.build_time
-        intervals = None if self.stats is None else self.stats.intervals
-        common = dict(problem=p, method=p.method, iterations=self.iterations,
-                      build_time=self.build_time, solve_time=solve_time, scheme=scheme,
-                      intervals=intervals,
-                      solver_status="" if self.stats is None else self.stats.status)
+    def outcome(self, refinement, solve_time: float) -> PlanResult:
+        p, timing = self.problem, self.timing
+        common = dict(problem=p, method=p.method,
+                      iterations=0 if timing is None else timing.iterations,
+                      build_time=self.build_time, solve_time=solve_time, scheme="jerk_retime",
+                      intervals=None if timing is None else timing.N,
+                      solver_status="" if timing is None else timing.status)
         if refinement is None or refinement.solve_failed:
-            limited = "Maximum_Iterations_Exceeded" in self.failure
+            limited = timing is not None and timing.status == "Maximum_Iterations_Exceeded"
             return PlanResult(success=False,
                               status=Status.ITERATION_LIMIT if limited else Status.INFEASIBLE,
-                              message=self.failure, notes=notes, **common)
+                              message=self.failure, notes=self.notes, **common)
         check, traj = refinement.check, self.trajectory
-        notes += list(self.stats.notes) + refinement.notes
-        objective = getattr(self.stats, "objective", None)
+        stats = timing.stats(traj, *self.usage, [])
         # positions are checked on the rows the files will hold too, with tolerance 0
         exported = exported_position_usage(traj, p.limits.lower, p.limits.upper,
                                            p.output_rate)
         record = verification_record(check, refinement.resolves,
                                      exported_position_usage=exported)
-        common.update(trajectory=traj, objective=traj.duration if objective is None
-                      else objective,
-                      limit_usage=check.limit_usage(),
-                      verification=record,
-                      notes=notes,
-                      target_times=tuple(getattr(self.stats, "target_times", ())))
+        common.update(trajectory=traj, objective=traj.duration,
+                      limit_usage=check.limit_usage(), verification=record,
+                      notes=self.notes + [f"TOPPRA's seed: {stats.toppra_duration:.6g} s"]
+                      + refinement.notes)
         if not refinement.passed:
             return PlanResult(success=False, status=Status.LIMITS_BETWEEN_POINTS,
-                              message=(f"the jerk-limited plan still exceeds a limit between "
-                                       f"points ({check.describe()}); more intervals may "
-                                       "help"), **common)
+                              message=(f"the jerk-limited timing still exceeds a limit "
+                                       f"between points ({check.describe()}); more "
+                                       "intervals may help"), **common)
         if not record["passed"]:
             return PlanResult(success=False, status=Status.LIMITS_BETWEEN_POINTS,
                               message=(f"a joint position leaves its range on the exported "
@@ -167,12 +149,12 @@ class JerkSolve:
                               **common)
         if p.duration is not None and traj.duration > p.duration:
             return PlanResult(success=False, status=Status.INFEASIBLE,
-                              message=(f"the fastest jerk-limited motion takes "
+                              message=(f"the fastest jerk-limited timing takes "
                                        f"{traj.duration:.6g} s, more than the duration bound "
                                        f"{p.duration:.6g} s"), **common)
         return PlanResult(success=True, status=Status.SOLVED,
                           message=(f"jerk-limited timing of the path: {traj.duration:.6g} s "
-                                   f"({intervals} intervals)"), **common)
+                                   f"({timing.N} intervals)"), **common)
 
 
 __all__ = ["JerkSolve"]

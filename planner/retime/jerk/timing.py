@@ -97,7 +97,8 @@ class JerkRetimeStats:
 
 def toppra_seed(robot: Robot, path: JointPath, limits: Limits, gridpoints: int | None):
     """TOPPRA's profile at rest at both ends: (t, s, sd, sdd) at its gridpoints, sdd of
-    the interval that starts there (shape (N+1,) each; the last sdd repeats)."""
+    the interval that starts there (shape (N+1,) each; the last sdd repeats), or a
+    sentence when TOPPRA finds no timing."""
     s = make_gridpoints(path, gridpoints)
     margin = 1 - MARGIN
     seed_limits = Limits(limits.lower, limits.upper, limits.velocity * margin,
@@ -105,12 +106,11 @@ def toppra_seed(robot: Robot, path: JointPath, limits: Limits, gridpoints: int |
     rows = build_rows(compute_coefficients(robot, path, s), seed_limits, None)
     profile = run_toppra(path, s, rows, 0.0, 0.0)
     if not profile.ok:
-        raise NoSolutionError(f"no timing of the path respects the velocity, acceleration "
-                              f"and effort limits (TOPPRA: {profile.code})")
+        return (f"no timing of the path respects the velocity, acceleration and effort "
+                f"limits (TOPPRA: {profile.code})")
     t = node_times(s, profile.x)
     if not np.isfinite(t[-1]):
-        raise NoSolutionError("no timing of the path respects the limits: TOPPRA stops on "
-                              "an interval")
+        return "no timing of the path respects the limits: TOPPRA stops on an interval"
     x = np.maximum(profile.x, 0.0)
     u = np.diff(x) / (2 * np.diff(s))
     return t, s, np.sqrt(x), np.append(u, u[-1])
@@ -233,12 +233,98 @@ def _unpack(z: np.ndarray, scale: np.ndarray, N: int):
     return T, S, S1 / T, S2 / T**2, S3 / T**3
 
 
+class JerkTiming:
+    """The jerk-limited timing of one path: TOPPRA's seed and the NLP, built once, then
+    solved (:meth:`solve`) under bounds that the caller may tighten between solves, each
+    solve warm from the last. A failure is returned (:attr:`failure`), never raised.
+
+    Args: as :func:`retime_jerk` (without ``max_rounds``).
+
+    Attributes:
+        bounds: the true bounds by kind, each (n,); ``rate``: the effort-rate bounds or
+            None.
+        failure: why the seed or the last solve failed, '' while none did.
+        status, iterations, solves: IPOPT's last status, all iterations, solves run.
+    """
+
+    def __init__(self, robot: Robot, path: JointPath, lower, upper, velocity, acceleration,
+                 effort, jerk, effort_rate=None, *, intervals: int = 100, checks: int = 1,
+                 gridpoints: int | None = None) -> None:
+        n = robot.n
+        if int(intervals) != intervals or intervals < 4:
+            raise InputError(f"must be an integer >= 4, got {intervals}", key="intervals")
+        if int(checks) != checks or checks < 0:
+            raise InputError(f"must be an integer >= 0, got {checks}", key="checks")
+        self.robot, self.path, self.N = robot, path, int(intervals)
+        self.limits = Limits(np.asarray(lower, float), np.asarray(upper, float),
+                             positive_bounds("velocity", velocity, n),
+                             positive_bounds("acceleration", acceleration, n),
+                             positive_bounds("effort", effort, n))
+        lim = self.limits
+        self.bounds = {"velocity": lim.velocity, "acceleration": lim.acceleration,
+                       "effort": lim.effort, "jerk": positive_bounds("jerk", jerk, n)}
+        self.rate = positive_bounds("effort_rate", effort_rate, n, allow_none=True)
+        if self.rate is not None:
+            self.bounds["effort_rate"] = self.rate
+        self.failure, self.status, self.iterations, self.solves = "", "", 0, 0
+        self.build_time = self.solve_time = 0.0
+        started = time.perf_counter()
+        self.seed = toppra_seed(robot, path, lim, gridpoints)
+        self.toppra_time = time.perf_counter() - started
+        if isinstance(self.seed, str):
+            self.failure = self.seed
+            return
+        T0, S, S1, S2, S3 = _seed_nodes(self.seed, self.N)
+        self.scale = np.array([T0, 1.0, max(np.max(np.abs(S1)), 1e-3),
+                               max(np.max(np.abs(S2)), 1e-3), max(np.max(np.abs(S3)), 1e-3)])
+        self.z = np.concatenate([[1.0], S / self.scale[1], S1 / self.scale[2],
+                                 S2 / self.scale[3], S3 / self.scale[4]])
+        self.nlp = _Timing(robot, path, self.N, int(checks), self.rate is not None)
+        self.build_time = time.perf_counter() - started - self.toppra_time
+
+    def solve(self, factors: dict[str, np.ndarray]):
+        """One solve under ``bounds * factors`` (kind -> (n,)), warm from the last:
+        ``(trajectory, usage, jerk_usage)`` on the module's dense grid, or None (with
+        :attr:`failure`)."""
+        if isinstance(self.seed, str):
+            return None
+        started = time.perf_counter()
+        z, st = self.nlp.solve(self.z, self.scale,
+                               {k: self.bounds[k] * factors[k] for k in self.bounds})
+        self.solves += 1
+        self.iterations += int(st.get("iter_count", 0))
+        self.status = str(st.get("return_status"))
+        self.solve_time += time.perf_counter() - started
+        if not st.get("success", False):
+            self.failure = (f"the jerk-limited timing did not converge: IPOPT {self.status} "
+                            f"after {self.iterations} iterations")
+            return None
+        self.failure, self.z = "", z
+        T, s, sd, sdd, u = _unpack(z, self.scale, self.N)
+        self.nodes = (np.linspace(0.0, T, self.N + 1), s, sd, sdd, u)
+        return _build_and_check(self.robot, self.path, self.limits, self.bounds, self.rate,
+                                *self.nodes)
+
+    def stats(self, traj: Trajectory, usage: LimitUsage, jusage: JerkUsage,
+              notes: list[str]) -> JerkRetimeStats:
+        t, s, sd, sdd, u = self.nodes
+        return JerkRetimeStats(
+            duration=traj.duration, toppra_duration=float(self.seed[0][-1]),
+            status=self.status, iterations=self.iterations, solves=self.solves,
+            intervals=self.N, usage=usage, jerk_usage=jusage, times=t, s=s, sd=sd,
+            sdd=sdd, u=u, toppra_time=self.toppra_time, build_time=self.build_time,
+            solve_time=self.solve_time, notes=notes)
+
+
 def retime_jerk(robot: Robot, path: JointPath, lower, upper, velocity, acceleration, effort,
                 jerk, effort_rate=None, *, intervals: int = 100, checks: int = 1,
                 gridpoints: int | None = None,
                 max_rounds: int = MAX_ROUNDS) -> tuple[Trajectory, JerkRetimeStats]:
     """The minimum-time jerk-limited timing of ``path``, at rest with zero acceleration
-    at both ends (see the module docstring).
+    at both ends (see the module docstring), as a library function: :class:`JerkTiming`
+    solved until its own dense grid (:data:`DENSE` samples per piece) passes. (Planned
+    from a scenario, the method object :class:`~planner.retime.jerk.method.JerkSolve`
+    solves a :class:`JerkTiming` under the one check between points instead.)
 
     Args:
         robot: the arm.
@@ -264,59 +350,24 @@ def retime_jerk(robot: Robot, path: JointPath, lower, upper, velocity, accelerat
         NoSolutionError: TOPPRA finds no timing, IPOPT fails, or a limit is still
             exceeded on the dense grid after ``max_rounds`` solves.
     """
-    n = robot.n
-    if int(intervals) != intervals or intervals < 4:
-        raise InputError(f"must be an integer >= 4, got {intervals}", key="intervals")
-    if int(checks) != checks or checks < 0:
-        raise InputError(f"must be an integer >= 0, got {checks}", key="checks")
-    limits = Limits(np.asarray(lower, float), np.asarray(upper, float),
-                    positive_bounds("velocity", velocity, n),
-                    positive_bounds("acceleration", acceleration, n),
-                    positive_bounds("effort", effort, n))
-    bounds = {"velocity": limits.velocity, "acceleration": limits.acceleration,
-              "effort": limits.effort, "jerk": positive_bounds("jerk", jerk, n)}
-    rate = positive_bounds("effort_rate", effort_rate, n, allow_none=True)
-    if rate is not None:
-        bounds["effort_rate"] = rate
-
-    started = time.perf_counter()
-    seed = toppra_seed(robot, path, limits, gridpoints)
-    toppra_time = time.perf_counter() - started
-    T0, S, S1, S2, S3 = _seed_nodes(seed, int(intervals))
-    scale = np.array([T0, 1.0, max(np.max(np.abs(S1)), 1e-3), max(np.max(np.abs(S2)), 1e-3),
-                      max(np.max(np.abs(S3)), 1e-3)])
-    z = np.concatenate([[1.0], S / scale[1], S1 / scale[2], S2 / scale[3], S3 / scale[4]])
-    problem = _Timing(robot, path, int(intervals), int(checks), rate is not None)
-    build_time = time.perf_counter() - started - toppra_time
-
-    factors = initial_factors(bounds, n)
+    timing = JerkTiming(robot, path, lower, upper, velocity, acceleration, effort, jerk,
+                        effort_rate, intervals=intervals, checks=checks, gridpoints=gridpoints)
+    factors = initial_factors(timing.bounds, robot.n)
     notes: list[str] = []
-    iterations = 0
-    solve_started = time.perf_counter()
     for solves in range(1, max_rounds + 1):
-        z, st = problem.solve(z, scale, {k: bounds[k] * factors[k] for k in bounds})
-        iterations += int(st.get("iter_count", 0))
-        status = str(st.get("return_status"))
-        if not st.get("success", False):
-            raise NoSolutionError(f"the jerk-limited timing did not converge: IPOPT "
-                                  f"{status} after {iterations} iterations")
-        T, s, sd, sdd, u = _unpack(z, scale, int(intervals))
-        t = np.linspace(0.0, T, int(intervals) + 1)
-        traj, usage, jusage = _build_and_check(robot, path, limits, bounds, rate, t, s, sd,
-                                               sdd, u)
-        used = {k: (usage.usage[k] if k in usage.usage else jusage.usage[k]) for k in bounds}
+        checked = timing.solve(factors)
+        if checked is None:
+            raise NoSolutionError(timing.failure)
+        traj, usage, jusage = checked
+        used = {k: (usage.usage[k] if k in usage.usage else jusage.usage[k])
+                for k in timing.bounds}
         if not tighten(factors, used, robot.joint_names, solves, notes):
             break
     else:
         raise NoSolutionError(f"the jerk-limited timing still exceeds a limit on the dense "
                               f"grid after {max_rounds} solves (worst usage "
                               f"{max(usage.worst, jusage.worst):.6g})")
-    stats = JerkRetimeStats(
-        duration=traj.duration, toppra_duration=float(seed[0][-1]), status=status,
-        iterations=iterations, solves=solves, intervals=int(intervals), usage=usage,
-        jerk_usage=jusage, times=t, s=s, sd=sd, sdd=sdd, u=u, toppra_time=toppra_time,
-        build_time=build_time, solve_time=time.perf_counter() - solve_started, notes=notes)
-    return traj, stats
+    return traj, timing.stats(traj, usage, jusage, notes)
 
 
 def _build_and_check(robot, path, limits, bounds, rate, t, s, sd, sdd, u):
@@ -332,4 +383,4 @@ def _build_and_check(robot, path, limits, bounds, rate, t, s, sd, sdd, u):
     return traj, usage, jusage
 
 
-__all__ = ["JerkRetimeStats", "retime_jerk"]
+__all__ = ["JerkRetimeStats", "JerkTiming", "retime_jerk"]
