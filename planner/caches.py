@@ -92,16 +92,21 @@ def cache(name: str, bound: int) -> BoundedCache:
     return found
 
 
+_KEYWORDS = object()  # separates the positional from the keyword arguments in a key
+
+
 def memoize(name: str, bound: int) -> Callable[[Callable], Callable]:
-    """Decorator: cache a function's results by its (hashable) positional arguments in
-    the cache ``name``."""
+    """Decorator: cache a function's results by its (hashable) arguments in the cache
+    ``name``. As with :func:`functools.lru_cache`, the key is the arguments as given:
+    ``f(1)`` and ``f(x=1)`` are two entries (of the same value)."""
 
     def wrap(func: Callable) -> Callable:
         store = cache(name, bound)
 
         @functools.wraps(func)
-        def cached(*args: Hashable) -> Any:
-            return store.get_or_make(args, lambda: func(*args))
+        def cached(*args: Hashable, **kwargs: Hashable) -> Any:
+            key = (*args, _KEYWORDS, *kwargs.items()) if kwargs else args
+            return store.get_or_make(key, lambda: func(*args, **kwargs))
 
         cached.cache = store  # type: ignore[attr-defined]
         return cached

@@ -41,6 +41,20 @@ def test_memoize_registers_its_cache_and_clear_empties_every_cache():
     assert calls == [3, 4, 3]
 
 
+def test_memoize_takes_keyword_arguments_as_functools_does():
+    calls = []
+
+    @caches.memoize("test.keywords", 4)
+    def scaled(x, factor=2.0):
+        calls.append((x, factor))
+        return x * factor
+
+    assert [scaled(1), scaled(1), scaled(1, factor=3.0), scaled(1, factor=3.0)] == [
+        2.0, 2.0, 3.0, 3.0]
+    assert calls == [(1, 2.0), (1, 3.0)] and len(scaled.cache) == 2
+    caches.clear("test.keywords")
+
+
 def test_the_planner_caches_are_all_registered(chula2):
     import numpy as np
 
