@@ -23,9 +23,12 @@ import casadi as ca
 import numpy as np
 from scipy.interpolate import PPoly
 
+from planner import caches
 from planner.robot import Robot
 
-_RATE_FUNCTIONS: dict[int, tuple[ca.Function, ca.Function]] = {}
+# The model -> its effort-rate function (a model's rnea, and so its rate, is a function
+# of the model's numbers alone: robots of equal models share one).
+_RATE_FUNCTIONS = caches.cache("jerk.effort_rate", 16)
 
 
 def effort_rate_expr(rnea: ca.Function, q, qd, qdd, qddd):
@@ -40,18 +43,17 @@ def effort_rate_expr(rnea: ca.Function, q, qd, qdd, qddd):
 
 
 def effort_rate_function(robot: Robot) -> ca.Function:
-    """``effort_rate(q, qd, qdd, qddd) -> tau_dot`` as a casadi.Function, each (n, 1);
-    built once per robot dynamics and cached."""
-    rnea = robot.functions.rnea
-    entry = _RATE_FUNCTIONS.get(id(robot.functions))
-    if entry is None or entry[0] is not rnea:
-        n = robot.n
-        q, qd, qdd, qddd = (ca.SX.sym(name, n) for name in ("q", "qd", "qdd", "qddd"))
-        rate = effort_rate_expr(rnea, q, qd, qdd, qddd)
-        entry = (rnea, ca.Function("effort_rate", [q, qd, qdd, qddd], [rate],
-                                   ["q", "qd", "qdd", "qddd"], ["tau_dot"]))
-        _RATE_FUNCTIONS[id(robot.functions)] = entry
-    return entry[1]
+    """``effort_rate(q, qd, qdd, qddd) -> tau_dot`` [N m/s or N/s] as a casadi.Function,
+    each (n, 1); built once per robot model (cache ``jerk.effort_rate``)."""
+    return _RATE_FUNCTIONS.get_or_make(robot.model, lambda: _effort_rate_function(robot))
+
+
+def _effort_rate_function(robot: Robot) -> ca.Function:
+    n = robot.n
+    q, qd, qdd, qddd = (ca.SX.sym(name, n) for name in ("q", "qd", "qdd", "qddd"))
+    rate = effort_rate_expr(robot.functions.rnea, q, qd, qdd, qddd)
+    return ca.Function("effort_rate", [q, qd, qdd, qddd], [rate],
+                       ["q", "qd", "qdd", "qddd"], ["tau_dot"])
 
 
 def effort_rate_batch(robot: Robot, q, qd, qdd, qddd) -> np.ndarray:
