@@ -114,7 +114,11 @@ def _compile_functions(functions: list[ca.Function], target: Path) -> None:
         os.replace(lib, target)  # atomic: a concurrent process sees all or nothing
 
 
-_LOADED: dict[tuple, tuple[ca.Function, LocalDerivatives]] = {}
+# (model, scheme, kernel name) or (model, scheme, obstacle kind, 'point' or 'interval')
+# -> the kernel loaded from its library with its derivatives: about 7 kernels and 2 per
+# clearance kind for each model and scheme, room for those of every NLP kept by
+# collocation.nlp.
+_LOADED = caches.cache("collocation.loaded", 256)
 
 
 def compiled_kernel(model: RobotModel, scheme: str, name: str
@@ -133,16 +137,18 @@ def _loaded(key: tuple, path: Path, make: Callable[[], ca.Function]
     """The kernel ``make()`` and its derivatives from the library ``path`` (loaded once
     per ``key``; same signatures and nonzero patterns as the SX ones), or None when the
     library lacks them."""
-    if key not in _LOADED:
+    found = _LOADED.get(key)
+    if found is None:
         f = make()
         der = local_derivatives(f)
         try:
             ext = [ca.external(g.name(), str(path)) for g in (f, der.jac, der.hess)]
         except RuntimeError:
-            return None
-        _LOADED[key] = (ext[0], LocalDerivatives(ext[1], der.jac_rows, der.jac_cols,
-                                                 ext[2], der.hess_rows, der.hess_cols))
-    return _LOADED[key]
+            return None  # not kept: the next call tries the library again
+        found = (ext[0], LocalDerivatives(ext[1], der.jac_rows, der.jac_cols,
+                                          ext[2], der.hess_rows, der.hess_cols))
+        _LOADED.put(key, found)
+    return found
 
 
 # Clearance kernels whose C code (with their derivatives) is longer than this are
