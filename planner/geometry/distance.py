@@ -35,11 +35,11 @@ set has a continuous gradient, and a clamped parameter only picks a feasible pai
 from __future__ import annotations
 
 import math
-from functools import cache
 
 import casadi as ca
 import numpy as np
 
+from planner import caches
 from planner.geometry.shapes import Box, Capsule, HalfSpace, LinkCapsule, Obstacle, Sphere
 
 DEFAULT_SMOOTHING = 1e-4  # [m]: smooth distances are at most a few tenths of a mm low
@@ -279,11 +279,17 @@ def capsule_box_expr(a, b, r, center, rotation, half, smoothing: float = 0.0):
 
 # -- casadi.Functions -------------------------------------------------------------------
 
+# Each function below is built once per smoothing value [m] and kept in the cache
+# geometry.capsule_<kind>_distance, for this many values (a caller uses a few: the
+# default and its own).
+SMOOTHING_VALUES_KEPT = 16
+
+
 def _sym(name: str, n: int = 3):
     return ca.SX.sym(name, n)
 
 
-@cache
+@caches.memoize("geometry.capsule_sphere_distance", SMOOTHING_VALUES_KEPT)
 def capsule_sphere_function(smoothing: float = DEFAULT_SMOOTHING) -> ca.Function:
     """(a, b, r, center, radius) -> signed distance [m]."""
     a, b, c = _sym("a"), _sym("b"), _sym("center")
@@ -293,7 +299,7 @@ def capsule_sphere_function(smoothing: float = DEFAULT_SMOOTHING) -> ca.Function
                        ["a", "b", "r", "center", "radius"], ["sd"])
 
 
-@cache
+@caches.memoize("geometry.capsule_capsule_distance", SMOOTHING_VALUES_KEPT)
 def capsule_capsule_function(smoothing: float = DEFAULT_SMOOTHING) -> ca.Function:
     """(a1, b1, r1, a2, b2, r2) -> signed distance [m]."""
     a1, b1, a2, b2 = _sym("a1"), _sym("b1"), _sym("a2"), _sym("b2")
@@ -303,7 +309,7 @@ def capsule_capsule_function(smoothing: float = DEFAULT_SMOOTHING) -> ca.Functio
                        ["a1", "b1", "r1", "a2", "b2", "r2"], ["sd"])
 
 
-@cache
+@caches.memoize("geometry.capsule_box_distance", SMOOTHING_VALUES_KEPT)
 def capsule_box_function(smoothing: float = DEFAULT_SMOOTHING) -> ca.Function:
     """(a, b, r, center, rotation (3x3), half) -> signed distance [m]."""
     a, b, c, h = _sym("a"), _sym("b"), _sym("center"), _sym("half")
@@ -314,7 +320,7 @@ def capsule_box_function(smoothing: float = DEFAULT_SMOOTHING) -> ca.Function:
                        ["a", "b", "r", "center", "rotation", "half"], ["sd"])
 
 
-@cache
+@caches.memoize("geometry.capsule_halfspace_distance", SMOOTHING_VALUES_KEPT)
 def capsule_halfspace_function(smoothing: float = DEFAULT_SMOOTHING) -> ca.Function:
     """(a, b, r, point, normal) -> signed distance [m]; ``normal`` a unit vector."""
     a, b, p, n = _sym("a"), _sym("b"), _sym("point"), _sym("normal")
