@@ -70,7 +70,7 @@ def stage_nlp(problem, N: int, scheme: str) -> dict:
     from planner.collocation import stage as st
 
     model, lim, n = problem.robot.model, problem.limits, problem.robot.n
-    structure = st.StageStructure(model, id(model), N, scheme, torque=False, smooth=False,
+    structure = st.StageStructure(model, N, scheme, torque=False, smooth=False,
                                   fixed_duration=False, interior=False)
     nlp = st.build(structure)
     q_start = np.asarray(problem.start.positions, float)

@@ -132,14 +132,14 @@ def structure_of(problem: Problem) -> st.StageStructure:
     kind = problem.objective.kind
     model = problem.robot.model
     return st.StageStructure(
-        model=model, model_id=id(model), N=problem.collocation.intervals,
+        model=model, N=problem.collocation.intervals,
         scheme=problem.collocation.scheme, torque=problem.objective.torque_weight > 0,
         smooth=kind == "minimum_time" and setting(problem, "regularization") > 0,
         fixed_duration=kind == "minimum_torque",
         interior=bool(setting(problem, "interior_bounds")))
 
 
-_BUILT = caches.cache("fatrop_stage_nlp", 8)
+_BUILT = caches.cache("collocation.fatrop_nlp", 8)  # stage structure -> built stage NLP
 
 
 def iterations_of(log: str) -> list[dict]:

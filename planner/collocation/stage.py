@@ -79,7 +79,8 @@ class StageStructure:
     """What the stage-form NLP's symbols depend on.
 
     Attributes:
-        model: the robot model (payload included).
+        model: the robot model (payload included); a frozen dataclass, compared and
+            hashed by its numbers, so equal models share one built NLP.
         N: mesh intervals.
         scheme: 'trapezoidal' or 'hermite_simpson'.
         torque: whether the torque integral is in the objective.
@@ -89,8 +90,7 @@ class StageStructure:
             is bounded.
     """
 
-    model: RobotModel = field(compare=False)
-    model_id: int
+    model: RobotModel
     N: int
     scheme: str
     torque: bool
