@@ -14,12 +14,12 @@ from __future__ import annotations
 
 import os
 import unicodedata
-from functools import cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from planner import caches
 from planner.check import format_usage
 from planner.limits import KINDS
 from planner.result import PlanResult
@@ -369,8 +369,16 @@ def font_families(texts: list[str]) -> tuple[list[str], Any]:
     return families, drawable
 
 
-@cache
+# Font files whose character sets are kept (cache report.charmap, the last looked at):
+# a figure in Latin script needs DejaVu Sans alone, one with a Thai or Chinese joint
+# name looks through the installed fonts until some have its characters (a Chinese
+# font's set holds tens of thousands of code points: not every font is kept).
+CHARMAPS_KEPT = 64
+
+
+@caches.memoize("report.charmap", CHARMAPS_KEPT)
 def _charmap(path: str) -> frozenset[int]:
+    """The code points the font file ``path`` draws (empty when it cannot be read)."""
     from matplotlib.ft2font import FT2Font
 
     try:
