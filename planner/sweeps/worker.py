@@ -30,12 +30,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from planner import caches
+
 ROW_FIELDS = ("success", "status", "duration", "effort_integral", "worst_usage",
               "solve_time", "message")
 
 _LOCK = threading.Lock()
-_MODEL_FILES: dict[tuple[str, str, str], str] = {}
-_PRIVATE: list[Path] = []
+# (sha256 of the model text, scenario, model_ref) -> the ``robot`` entry to use: a cache
+# (a lost entry is found again by reading the original, or by writing the same copy at
+# the same path), kept for the few models of a sweep.
+_MODEL_FILES = caches.cache("sweeps.model_files", 64)
+_PRIVATE: list[Path] = []  # this process's private folder, made once (not a cache)
 
 
 @dataclass(frozen=True)
@@ -158,7 +163,8 @@ def _plan(task: CaseTask) -> tuple[dict[str, Any], dict[str, bytes] | None]:
 def model_file(scenario: str, ref: str, text: bytes) -> str:
     """The ``robot`` entry that makes the scenario reader find a model file with content
     ``text``: ``ref`` itself when the original is there with that content, else the
-    absolute path of a copy in this process's private folder (made once)."""
+    absolute path of a copy in this process's private folder (made once; the answer is
+    kept in the cache ``sweeps.model_files``)."""
     digest = hashlib.sha256(text).hexdigest()
     known = _MODEL_FILES.get((digest, scenario, ref))
     if known is not None:
@@ -176,7 +182,7 @@ def model_file(scenario: str, ref: str, text: bytes) -> str:
         copy = folder / (Path(ref).name or "model.yaml")
         copy.write_bytes(text)
         entry = str(copy)
-    _MODEL_FILES[(digest, scenario, ref)] = entry
+    _MODEL_FILES.put((digest, scenario, ref), entry)
     return entry
 
 
