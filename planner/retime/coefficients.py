@@ -37,22 +37,25 @@ from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
 from planner import caches
 from planner.dynamics import rnea_expr
 from planner.limits import Limits
+from planner.model import RobotModel
 from planner.retime.path import JointPath, joint_extrema
 from planner.robot import Robot
 
 X_CAP = 1e16  # bound of x where no joint moves (toppra's own cap on sd is 1e8)
 
+# The model -> its path_torque_function (a function of the model's numbers alone: robots
+# of equal models share one, and the cache keeps no robot alive).
+_PATH_TORQUE = caches.cache("retime.path_torque", 16)
 
 
 def path_torque_function(robot: Robot) -> ca.Function:
     """``(q, q', q'') -> (a, b, c)``, each (n,): the coefficients of the effort along a
-    path, without friction (built once per robot)."""
-    return caches.cache("retime.path_torque", 16).get_or_make(
-        robot, lambda: _path_torque_function(robot))
+    path (units in :class:`PathCoefficients`), without friction (built once per model)."""
+    return _PATH_TORQUE.get_or_make(robot.model, lambda: _path_torque_function(robot.model))
 
 
-def _path_torque_function(robot: Robot) -> ca.Function:
-    model, n = robot.model, robot.n
+def _path_torque_function(model: RobotModel) -> ca.Function:
+    n = model.n
     q, qs, qss = (ca.SX.sym(name, n) for name in ("q", "qs", "qss"))
     zero = ca.SX.zeros(n)
     a = rnea_expr(model, q, zero, qs, gravity=False, friction=False)
