@@ -12,19 +12,43 @@ does not grow without end.
 - :func:`clear` empties every cache (or the named ones): the next solve builds anew.
 - :func:`info` says what each holds: ``{name: (entries, bound)}``.
 
-The caches (name: key -> value, bound):
+The caches (name: key -> value, bound); a model is a
+:class:`~planner.model.RobotModel`, a scheme its name:
 
 - ``collocation.nlp``: :class:`~planner.collocation.nlp.Structure` -> built NLP (with
   its IPOPT solvers), 16.
+- ``collocation.fatrop_nlp``: :class:`~planner.collocation.stage.StageStructure` ->
+  built stage-form NLP (with its FATROP solver), 8.
 - ``collocation.kernels``: (model, scheme) -> the per-point CasADi kernels, 16.
-- ``collocation.library``: (model, scheme) -> the compiled kernel library on disk, 32.
 - ``collocation.derivatives``: kernel function -> its local Jacobian and Hessian, 256.
+- ``collocation.library``: (model, scheme) -> (the compiled kernel library on disk or
+  None, a note), 32.
+- ``collocation.clearance_library``: (model, scheme, obstacle kind) -> the compiled
+  clearance library on disk or None, 32.
+- ``collocation.loaded``: (model, scheme, kernel name) or (model, scheme, obstacle kind,
+  'point' or 'interval') -> the kernel loaded from its library with its derivatives,
+  256.
+- ``collocation.clearance_kernels``: (model, scheme, obstacle kind) -> the point and
+  interval clearance kernels, 32.
 - ``collocation.ik``: (model, with axis) -> the inverse-kinematics solver, 16.
-- ``retime.path_torque``: robot -> its path-effort coefficient function, 16.
+- ``geometry.clearances``: (model, obstacles) -> the
+  :class:`~planner.geometry.clearance.Clearances` of a problem, 16.
+- ``geometry.link_geometry``: model -> its
+  :class:`~planner.geometry.clearance.LinkGeometry`, 16.
+- ``geometry.capsule_sphere_distance``, ``geometry.capsule_capsule_distance``,
+  ``geometry.capsule_box_distance``, ``geometry.capsule_halfspace_distance``:
+  the arguments as called, (smoothing [m],) or () for the default -> the signed-distance
+  function, 16 each.
+- ``jerk.effort_rate``: model -> its effort-rate function, 16.
+- ``retime.path_torque``: model -> its path-effort coefficient function, 16.
+- ``report.charmap``: (font file path,) -> the code points it draws, 64.
+- ``sweeps.model_files``: (sha256 of a model text, scenario path, model reference) ->
+  the ``robot`` entry a worker gives the scenario reader, 64.
 
-Keys are the objects themselves (frozen dataclasses, or objects hashed by identity and
-kept alive by the cache while they are in it), never ``id()`` numbers that a later
-object may reuse.
+Keys are the objects themselves (frozen dataclasses hashed by their content, or objects
+hashed by identity, as a casadi.Function, and kept alive by the cache while they are in
+it), never ``id()`` numbers that a later object may reuse. ``tests/test_caches.py``
+holds this list to what is registered and finds caches made outside this module.
 """
 
 from __future__ import annotations
@@ -70,6 +94,10 @@ class BoundedCache:
 
     def clear(self) -> None:
         self._data.clear()
+
+    def keys(self) -> list[Hashable]:
+        """The keys held, least recently used first."""
+        return list(self._data)
 
     def __contains__(self, key: Hashable) -> bool:
         return key in self._data
