@@ -31,6 +31,11 @@ The caches (name: key -> value, bound); a model is a
 - ``collocation.clearance_kernels``: (model, scheme, obstacle kind) -> the point and
   interval clearance kernels, 32.
 - ``collocation.ik``: (model, with axis) -> the inverse-kinematics solver, 16.
+- ``collocation.constraint_kernels``: (model, scheme, constraint) -> the
+  :class:`~planner.collocation.nlp.constraints.ConstraintKernel` of a constraint of
+  :mod:`planner.constraints` (the constraint object by identity, kept alive), 64.
+- ``constraints.tool_velocity``: model -> the tool origin's velocity function, 16.
+- ``constraints.approach_axis``: model -> the tool's approach-axis function, 16.
 - ``geometry.clearances``: (model, obstacles) -> the
   :class:`~planner.geometry.clearance.Clearances` of a problem, 16.
 - ``geometry.link_geometry``: model -> its

@@ -88,6 +88,7 @@ PACKAGE = ROOT / "planner"
 NOT_CACHES = {
     ("caches.py", "_CACHES"): "the registry of the caches themselves",
     ("check/kinds/base.py", "_REGISTRY"): "the check kinds, one per kind, made on import",
+    ("constraints/base.py", "_CONSTRAINTS"): "the constraints, one per kind, made on import",
     ("collocation/nlp/compiled.py", "COMPILE_LISTENERS"): "displays told of compilations",
     ("collocation/ipopt.py", "_LOG_DIR"): "the IPOPT log folder: made once, removed at exit",
     ("sweeps/worker.py", "_PRIVATE"): "the worker's folder: made once, removed at exit",
