@@ -169,12 +169,11 @@ class FatropSolve(CollocationSolve):
         super().__init__(problem, guess=guess, progress=progress)
         self.stage: st.StageNLP | None = None
 
-    def run(self) -> PlanResult:
-        """Like :meth:`CollocationSolve.run`, but the stage form has uniform stages: while
-        the accuracy or the check between points fails, the number of intervals is
+    def refine(self, result: PlanResult) -> PlanResult:
+        """Like :meth:`CollocationSolve.refine`, but the stage form has uniform stages:
+        while the accuracy or the check between points fails, the number of intervals is
         doubled (up to ``collocation.max_intervals``, at most ``collocation.mesh_rounds``
         times) and the problem solved again from the last trajectory."""
-        result = self.run_mesh()
         current, rounds, history = self, setting_or(self.problem, "mesh_rounds"), [result]
         opts = self.problem.collocation
         while (not result.success and result.status in REFINABLE and len(history) <= rounds

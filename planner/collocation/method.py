@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.check import MARGIN, Check, check_and_resolve
+from planner.check import MARGIN, Check
 from planner.collocation import ik
 from planner.collocation.bounds import (
     NumericNLP,
@@ -55,6 +55,7 @@ from planner.result import (
     exported_position_usage,
     verification_record,
 )
+from planner.solve import MethodSolve
 from planner.trajectory import Trajectory
 
 
@@ -76,8 +77,9 @@ class Attempt:
     objective_scale: float
 
 
-class CollocationSolve:
-    """One collocation solve of ``problem`` (method 'collocation').
+class CollocationSolve(MethodSolve):
+    """One collocation solve of ``problem`` (method 'collocation'), a
+    :class:`~planner.solve.MethodSolve`.
 
     Args:
         problem: the problem; checked at once (:class:`~planner.errors.InputError`).
@@ -94,6 +96,7 @@ class CollocationSolve:
         built: the built NLP (after :meth:`build`).
         factors: the fractions of the limits enforced at each collocation point.
         attempts: every IPOPT solve, in order.
+        fractions: (N,) each interval's share of its phase (after :meth:`build`).
         notes: what was done, for the result.
         build_time: the wall time of the build [s] (0 when the NLP was cached).
     """
@@ -105,20 +108,17 @@ class CollocationSolve:
                  mesh: Mesh | None = None, guess_phases: np.ndarray | None = None,
                  motion: Motion | None = None, near_start: bool = False) -> None:
         validate(problem)
+        super().__init__(problem, progress)
         self.near_start = near_start  # the guess is close to this problem's optimum
         self.mesh = mesh
         self.guess_phases = guess_phases
-        self.problem = problem
         self.limits: Limits = problem.limits
         self.guess = guess
         self.motion = motion  # a ready guessed motion (the avoidance guess), else None
-        self.progress = progress
         self.built: BuiltNLP | None = None
         self.factors: PointFactors | None = None
         self.attempts: list[Attempt] = []
-        self.notes: list[str] = []
-        self.build_time = 0.0
-        self._fractions: np.ndarray | None = None
+        self.fractions: np.ndarray | None = None
         self._phase_guess: np.ndarray | None = None
         self._trajectory: Trajectory | None = None
         self.refinements = 0  # mesh refinements before this object's mesh
@@ -141,7 +141,7 @@ class CollocationSolve:
             self.build_time = time.perf_counter() - t0
             self.notes += self.built.notes
         self.factors = PointFactors.ones(self.built.layout, self.built.structure)
-        self._fractions = uniform_fractions(self.built.layout) if self.mesh is None \
+        self.fractions = uniform_fractions(self.built.layout) if self.mesh is None \
             else np.asarray(self.mesh.fractions, float)
         return self.built
 
@@ -163,7 +163,7 @@ class CollocationSolve:
                 motion = default_guess(self.problem)
             self.notes += motion.notes
             self._phase_guess = motion.phase_durations
-            x0 = initial_point(lay, scales, motion, self._fractions)
+            x0 = initial_point(lay, scales, motion, self.fractions)
         else:
             x0 = pack(lay, scales, slowed_start(previous.solution, self.factors, self.limits))
         att = self._solve(x0, previous)
@@ -177,7 +177,7 @@ class CollocationSolve:
         eps = setting(problem, "regularization")
 
         def numbers(scale: float) -> NumericNLP:
-            return numeric_nlp(problem, built, factors=self.factors, fractions=self._fractions,
+            return numeric_nlp(problem, built, factors=self.factors, fractions=self.fractions,
                                phase_guess=self._phase_guess, regularization=eps,
                                objective_scale=scale)
 
@@ -197,7 +197,7 @@ class CollocationSolve:
         start = "warm" if warm is not None else ("near" if near else "cold")
         sol, stats, log, wall = run(built, start, args, self.progress, scale)
         status = str(stats.get("return_status", "unknown"))
-        solution = unpack(sol["x"], built.layout, built.kernels.scales, self._fractions)
+        solution = unpack(sol["x"], built.layout, built.kernels.scales, self.fractions)
         return Attempt(status, status in SUCCESS, int(stats.get("iter_count", 0)), sol["x"],
                        sol["g"], sol["lam_x"], sol["lam_g"], solution, num, log, wall, scale)
 
@@ -221,7 +221,7 @@ class CollocationSolve:
 
     def resolve(self) -> bool:
         """Solve again (warm) under the tightened bounds; whether that solve succeeded."""
-        return self.attempt().success
+        return self.first_solve()
 
     # -- the outcome ----------------------------------------------------------------
     def plan_status(self, status: str) -> Status:
@@ -274,12 +274,10 @@ class CollocationSolve:
         """Why the last attempt failed, in words (see :mod:`planner.collocation.diagnose`)."""
         return failure_message(self.problem, self.built, self.attempts[-1])
 
-    def run(self) -> PlanResult:
-        """Build, solve, check between points (tighten and re-solve while it fails),
-        verify; while the accuracy or the check between points fails, refine the mesh
-        where the error is and solve again, warm (see :func:`refined_mesh`): the result,
-        solved or not."""
-        result = self.run_mesh()
+    def refine(self, result: PlanResult) -> PlanResult:
+        """While the accuracy or the check between points fails, refine the mesh where
+        the error is and solve again from the previous solution (see
+        :func:`refined_mesh`): the last result, solved or not."""
         current = self
         rounds = setting_or(self.problem, "mesh_rounds")
         history = [result]
@@ -317,19 +315,29 @@ class CollocationSolve:
                 f"interval lengths {m['min_interval']:.4g} to {m['max_interval']:.4g} s")
         return result
 
-    def run_mesh(self) -> PlanResult:
-        """Build, solve, check between points, verify on this object's mesh only."""
+    # -- the steps of MethodSolve.run ------------------------------------------------
+    @property
+    def max_resolves(self) -> int:
+        return setting(self.problem, "refine_rounds")
+
+    def prepare(self) -> bool:
         self.build()
-        t_solve = time.perf_counter()
-        self.attempt()
-        refinement = None
-        if self.attempts[-1].success:
-            refinement = check_and_resolve(self, setting(self.problem, "refine_rounds"))
+        return True
+
+    def first_solve(self) -> bool:
+        return self.attempt().success
+
+    def outcome(self, refinement, solve_time: float) -> PlanResult:
+        """The result on this object's mesh (see :meth:`_result`)."""
+        if refinement is not None:
             self.notes += refinement.notes
-        solve_time = time.perf_counter() - t_solve
         if any(a.status == "Solved_To_Acceptable_Level" for a in self.attempts):
             self.notes.append("IPOPT stopped at its acceptable tolerance in at least one solve")
         return self._result(refinement, solve_time)
+
+    # one mesh only: build, solve, check between points, verify (tests and the mesh
+    # refinement call it)
+    run_mesh = MethodSolve.run_once
 
     def _result(self, refinement, solve_time: float) -> PlanResult:
         problem, att = self.problem, self.attempts[-1]
@@ -482,7 +490,7 @@ def refined_mesh(solve: CollocationSolve, result: PlanResult) -> Mesh | None:
                 break
         extra = keep
         pieces = extra + 1
-    w = np.repeat(solve._fractions / pieces, pieces)
+    w = np.repeat(solve.fractions / pieces, pieces)
     phase_of = np.repeat(lay.phase_of, pieces)
     counts = tuple(int(c) for c in np.bincount(phase_of, minlength=lay.P))
     return Mesh(counts, w)
