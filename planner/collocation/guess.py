@@ -94,6 +94,7 @@ def default_guess(problem: Problem) -> Motion:
                     else np.asarray(t.velocities, float) for t in targets])
     durations = np.array([phase_duration(problem.robot, pts[k], pts[k + 1], problem.limits)
                           for k in range(len(pts) - 1)])
+    durations *= slowdowns(problem, pts, vel, durations)
     if problem.duration is not None and problem.objective.kind == "minimum_torque":
         durations *= problem.duration / durations.sum()
     elif problem.duration is not None and durations.sum() > problem.duration:
@@ -110,6 +111,25 @@ def default_guess(problem: Problem) -> Motion:
     notes.append("guess: quintic per phase, durations from the velocity and acceleration "
                  f"limits ({', '.join(f'{d:.3g}' for d in durations)} s)")
     return Motion(durations, sample, pts, notes)
+
+
+def slowdowns(problem: Problem, pts: np.ndarray, vel: np.ndarray,
+              durations: np.ndarray) -> np.ndarray:
+    """Per phase, the factor (>= 1) on its guessed duration that the problem's
+    constraints ask for (:meth:`planner.constraints.Constraint.guess_slowdown`: a tool
+    speed limit slows the guess until its quintic keeps it), shape (P,)."""
+    from planner.constraints import active
+
+    out = np.ones(len(durations))
+    constraints = active(problem)
+    if not constraints:
+        return out
+    s = np.linspace(0.0, 1.0, 21)[:, None]
+    for k, T in enumerate(durations):
+        q, qd, _ = _quintic(pts[k], vel[k] * T, pts[k + 1], vel[k + 1] * T, s, T)
+        for c in constraints:
+            out[k] = max(out[k], c.guess_slowdown(problem, q, qd))
+    return out
 
 
 def _quintic(q0, dq0, q1, dq1, s, T):

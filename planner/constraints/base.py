@@ -100,6 +100,12 @@ class Constraint(LimitKind):
         f = np.asarray(factor, float)
         return -f, f
 
+    def guess_slowdown(self, problem: Problem, q: np.ndarray, qd: np.ndarray) -> float:
+        """How many times slower a guessed motion through the states ``q``, ``qd``
+        ((m, n) each) must go to keep this constraint, for a quantity that scales with
+        the speed (default 1: the guess is left as it is)."""
+        return 1.0
+
     def sure_failure(self, problem: Problem) -> str:
         """A sentence when a point the problem fixes (the start, a joint-space target)
         breaks this constraint, so that no motion can keep it, else ''."""

@@ -89,6 +89,9 @@ class ToolSpeedLimit(Constraint):
         f = np.asarray(factor, float)
         return np.full(f.shape, -np.inf), f ** 2
 
+    def guess_slowdown(self, problem, q, qd):
+        return max(1.0, float(np.max(tool_speeds(problem.robot, q, qd))) / _bound(problem))
+
     def path_speed_bound(self, problem, q, qs, factor):
         speed = tool_speeds(problem.robot, q, qs)  # |J_v q'| per unit of s
         with np.errstate(divide="ignore"):
