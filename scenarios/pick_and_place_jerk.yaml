@@ -1,9 +1,9 @@
 # The pick and place of scenarios/pick_and_place.yaml under jerk and effort-rate limits:
 # the same task-space motion (the tool pointing down passes down to the pick point, up
 # above it, and ends at the place point, at rest with zero acceleration), planned by the
-# jerk-limited collocation (the acceleration a state, the jerk a piecewise-constant
-# control). The via points are passed at free times with free velocities and
-# accelerations, the tool targets reached by the NLP itself. Jerk limits [rad/s^3, m/s^3
+# collocation with the jerk and effort rate as constraints (docs/jerk.md). The via
+# points are passed at free times with free velocities and accelerations, the tool
+# targets reached by the NLP itself. Jerk limits [rad/s^3, m/s^3
 # for d3] and effort-rate limits [N m/s, N/s for d3] per joint.
 name: pick_and_place_jerk
 robot: ../models/chula2.yaml
