@@ -1,4 +1,4 @@
-"""An optimal-control trajectory planner for serial robot arms described by DH tables.
+"""An optimal-control trajectory planner for serial robot arms (DH tables or URDF files).
 
 Typical use::
 
@@ -8,6 +8,7 @@ Typical use::
     planner.write_outputs(result, "out/reference")
 """
 
+from planner.dh import DHJoint
 from planner.errors import InputError, NoSolutionError, PlannerError
 from planner.export import write_outputs
 from planner.io import load_model, load_robot, load_scenario, read_trajectory_json
@@ -31,6 +32,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "CollocationOptions",
+    "DHJoint",
     "InputError",
     "Joint",
     "JointLimits",

@@ -1,17 +1,19 @@
-r"""Symbolic kinematics and recursive Newton-Euler dynamics of a DH chain, in CasADi SX.
+r"""Symbolic kinematics and recursive Newton-Euler dynamics of a kinematic chain, in
+CasADi SX.
 
-The inverse dynamics follows the form of the seed chapter: link ``i``'s angular velocity
-``w_i``, angular acceleration ``dw_i`` and frame-origin linear acceleration ``a_i`` are
-propagated outwards, each expressed in the link's own frame ``i``; gravity enters as an
-upward acceleration of the base, ``a_0 = -g``; then the centroidal acceleration
+The chain is :mod:`planner.model`'s: ``{i-1}_T_i = origin_i M_i(q_i)`` with joint i's
+axis ``s_i`` fixed in frame i and through its origin. The inverse dynamics follows the
+form of the seed chapter: link ``i``'s angular velocity ``w_i``, angular acceleration
+``dw_i`` and frame-origin linear acceleration ``a_i`` are propagated outwards, each
+expressed in the link's own frame ``i``; gravity enters as an upward acceleration of the
+base, ``a_0 = -g``; then the centroidal acceleration
 
 .. math:: a_{ci} = a_i + \dot\omega_i \times r_{ci} + \omega_i \times (\omega_i \times r_{ci})
 
 and the backward recursion of the force ``f_i`` and moment ``n_i`` that link ``i-1``
-exerts on link ``i`` about the origin of frame ``i-1`` (the formulas are in
-:func:`backward_recursion_expr`), and the projection on the joint axis
-``b_{i-1}`` (the z axis of frame ``i-1``, expressed in frame ``i``):
-``tau_i = b_{i-1} . n_i`` (revolute) or ``b_{i-1} . f_i`` (prismatic).
+exerts on link ``i`` about the origin of frame ``i`` (the formulas are in
+:func:`backward_recursion_expr`), and the projection on the joint axis:
+``tau_i = s_i . n_i`` (revolute) or ``s_i . f_i`` (prismatic).
 
 Functions whose name ends in ``_expr`` return CasADi expressions; :func:`build_functions`
 wraps them once per model into ``casadi.Function`` objects.
@@ -26,67 +28,74 @@ import numpy as np
 
 from planner.model import Joint, RobotModel
 
-Z0 = ca.DM([0.0, 0.0, 1.0])
+
+def _axis_rotation(axis: np.ndarray, q: ca.SX) -> ca.SX:
+    """Rotation by ``q`` about the unit ``axis``, (3, 3) SX: the elementary rotation for
+    an axis along a coordinate axis (exact zeros and ones), else Rodrigues' formula."""
+    c, s = ca.cos(q), ca.sin(q)
+    R = ca.SX.eye(3)
+    k = int(np.argmax(np.abs(axis)))
+    if abs(abs(axis[k]) - 1.0) < 1e-15 and np.count_nonzero(axis) == 1:
+        s = s if axis[k] > 0 else -s
+        i, j = (k + 1) % 3, (k + 2) % 3
+        R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
+        return R
+    x, y, z = (float(v) for v in axis)
+    K = ca.SX.zeros(3, 3)
+    K[0, 1], K[0, 2], K[1, 0], K[1, 2], K[2, 0], K[2, 1] = -z, y, z, -x, -y, x
+    return c * R + s * K + (1 - c) * ca.DM(np.outer(axis, axis))
 
 
-def dh_transform_expr(joint: Joint, q: ca.SX) -> ca.SX:
-    """``parent_T_child`` of one standard-DH joint, (4, 4) SX.
+def joint_transform_expr(joint: Joint, q: ca.SX) -> ca.SX:
+    """``{i-1}_T_i = origin M(q)`` of one joint, (4, 4) SX.
 
     Args:
-        joint: the joint's DH constants.
+        joint: the joint's placement, axis and type.
         q: joint variable [rad or m] (SX scalar).
     """
-    theta = joint.theta + (q if joint.is_revolute else 0)
-    d = joint.d + (0 if joint.is_revolute else q)
-    ct, st = ca.cos(theta), ca.sin(theta)
-    ca_, sa = np.cos(joint.alpha), np.sin(joint.alpha)
-    # Round the constant trigonometry of alpha so that 90 and 180 degrees give exact 0/1.
-    ca_, sa = _clean(ca_), _clean(sa)
-    T = ca.SX.zeros(4, 4)
-    T[0, 0], T[0, 1], T[0, 2], T[0, 3] = ct, -st * ca_, st * sa, joint.a * ct
-    T[1, 0], T[1, 1], T[1, 2], T[1, 3] = st, ct * ca_, -ct * sa, joint.a * st
-    T[2, 1], T[2, 2], T[2, 3] = sa, ca_, d
-    T[3, 3] = 1.0
-    return T
-
-
-def _clean(x: float) -> float:
-    return float(np.round(x)) if abs(x - np.round(x)) < 1e-15 else float(x)
+    origin = ca.DM(joint.origin_matrix)
+    axis = np.array(joint.axis, float)
+    M = ca.SX.eye(4)
+    if joint.is_revolute:
+        M[:3, :3] = _axis_rotation(axis, q)
+    else:
+        M[:3, 3] = ca.DM(axis) * q
+    return origin @ M
 
 
 def link_transforms_expr(model: RobotModel, q: ca.SX) -> list[ca.SX]:
-    """``base_T_i`` for i = 1..n, each (4, 4) SX."""
+    """``base_T_i`` for i = 1..n (the link frames), each (4, 4) SX."""
     T = ca.SX.eye(4)
     out = []
     for i, joint in enumerate(model.joints):
-        T = T @ dh_transform_expr(joint, q[i])
+        T = T @ joint_transform_expr(joint, q[i])
         out.append(T)
     return out
 
 
 def tool_transform_expr(model: RobotModel, q: ca.SX) -> ca.SX:
-    """``base_T_tool``, (4, 4) SX."""
-    return link_transforms_expr(model, q)[-1] @ ca.DM(np.array(model.tool_offset))
+    """``base_T_tool = base_T_n flange tool_offset``, (4, 4) SX."""
+    return link_transforms_expr(model, q)[-1] @ ca.DM(model.n_T_tool)
 
 
 def jacobian_expr(model: RobotModel, q: ca.SX) -> ca.SX:
     """Geometric Jacobian of the tool frame in the base frame, (6, n) SX.
 
     Rows 0-2 map qd to the tool origin's linear velocity [m/s], rows 3-5 to the tool's
-    angular velocity [rad/s]. Column i is built from the axis ``z_{i-1}`` and origin
-    ``o_{i-1}`` of frame i-1: ``[z x (o_tool - o), z]`` (revolute) or ``[z, 0]``
-    (prismatic).
+    angular velocity [rad/s]. Column i is built from joint i's axis ``u`` and the origin
+    ``o`` of frame i (on the axis), both in the base frame: ``[u x (o_tool - o), u]``
+    (revolute) or ``[u, 0]`` (prismatic).
     """
-    frames = [ca.SX.eye(4)] + link_transforms_expr(model, q)
+    frames = link_transforms_expr(model, q)
     o_tool = tool_transform_expr(model, q)[:3, 3]
     cols = []
     for i, joint in enumerate(model.joints):
-        z = frames[i][:3, 2]
+        u = frames[i][:3, :3] @ ca.DM(joint.axis)
         o = frames[i][:3, 3]
         if joint.is_revolute:
-            cols.append(ca.vertcat(ca.cross(z, o_tool - o), z))
+            cols.append(ca.vertcat(ca.cross(u, o_tool - o), u))
         else:
-            cols.append(ca.vertcat(z, ca.SX.zeros(3)))
+            cols.append(ca.vertcat(u, ca.SX.zeros(3)))
     return ca.horzcat(*cols)
 
 
@@ -105,7 +114,7 @@ def link_inertias(model: RobotModel) -> list[LinkInertia]:
     p = model.payload
     if p.mass > 0:
         last = links[-1]
-        tool = np.array(model.tool_offset)
+        tool = model.n_T_tool
         r_p = tool[:3, :3] @ np.array(p.position) + tool[:3, 3]
         m = last.mass + p.mass
         c = (last.mass * last.com + p.mass * r_p) / m
@@ -127,10 +136,10 @@ class LinkKinematics:
         dw: angular acceleration [rad/s^2].
         v: linear velocity of the frame origin [m/s].
         a: linear acceleration of the frame origin, gravity included as -g [m/s^2].
-        a_c: linear acceleration of the centre of mass [m/s^2].
         v_c: linear velocity of the centre of mass [m/s].
+        a_c: linear acceleration of the centre of mass [m/s^2].
         R: ``{i-1}_R_i``, (3, 3) SX.
-        p: origin of frame i seen from origin i-1, in frame i [m].
+        p: origin of frame i seen from origin i-1, in frame i-1 [m].
     """
 
     w: ca.SX
@@ -146,7 +155,18 @@ class LinkKinematics:
 def forward_recursion_expr(
     model: RobotModel, q: ca.SX, qd: ca.SX, qdd: ca.SX, gravity: bool = True
 ) -> list[LinkKinematics]:
-    """The outward recursion of the Newton-Euler method (velocities and accelerations).
+    r"""The outward recursion of the Newton-Euler method (velocities and accelerations).
+
+    With ``R = {i-1}_R_i``, ``p`` the origin of frame i in frame i-1 and ``s`` joint
+    i's axis in frame i:
+
+    .. math::
+        \omega_i &= R^T \omega_{i-1} + s \dot q_i \;\text{(revolute)} \\
+        \dot\omega_i &= R^T \dot\omega_{i-1} + s \ddot q_i
+                        + (R^T \omega_{i-1}) \times s \dot q_i \\
+        a_i &= R^T (a_{i-1} + \dot\omega_{i-1} \times p
+                    + \omega_{i-1} \times (\omega_{i-1} \times p))
+               \;[+\, s \ddot q_i + 2 \omega_i \times s \dot q_i \;\text{(prismatic)}]
 
     Args:
         model: the robot.
@@ -159,25 +179,23 @@ def forward_recursion_expr(
     a = -ca.DM(model.gravity) if gravity else ca.SX.zeros(3)
     out = []
     for i, (joint, inertia) in enumerate(zip(model.joints, link_inertias(model), strict=True)):
-        T = dh_transform_expr(joint, q[i])
+        T = joint_transform_expr(joint, q[i])
         R = T[:3, :3]  # {i-1}_R_i
         Rt = R.T  # i_R_{i-1}
-        p = Rt @ T[:3, 3]  # origin i from origin i-1, in frame i
+        p = T[:3, 3]  # origin i from origin i-1, in frame i-1
+        s = ca.DM(joint.axis)
+        w_in = Rt @ w
+        v_in = Rt @ (v + ca.cross(w, p))
+        a_in = Rt @ (a + ca.cross(dw, p) + ca.cross(w, ca.cross(w, p)))
         if joint.is_revolute:
-            w_new = Rt @ (w + Z0 * qd[i])
-            dw_new = Rt @ (dw + Z0 * qdd[i] + ca.cross(w, Z0 * qd[i]))
-            v_new = Rt @ v + ca.cross(w_new, p)
-            a_new = Rt @ a + ca.cross(dw_new, p) + ca.cross(w_new, ca.cross(w_new, p))
+            w_new = w_in + s * qd[i]
+            dw_new = Rt @ dw + s * qdd[i] + ca.cross(w_in, s * qd[i])
+            v_new, a_new = v_in, a_in
         else:
-            w_new = Rt @ w
+            w_new = w_in
             dw_new = Rt @ dw
-            v_new = Rt @ (v + Z0 * qd[i]) + ca.cross(w_new, p)
-            a_new = (
-                Rt @ (a + Z0 * qdd[i])
-                + ca.cross(dw_new, p)
-                + 2 * ca.cross(w_new, Rt @ (Z0 * qd[i]))
-                + ca.cross(w_new, ca.cross(w_new, p))
-            )
+            v_new = v_in + s * qd[i]
+            a_new = a_in + s * qdd[i] + 2 * ca.cross(w_new, s * qd[i])
         rc = ca.DM(inertia.com)
         v_c = v_new + ca.cross(w_new, rc)
         a_c = a_new + ca.cross(dw_new, rc) + ca.cross(w_new, ca.cross(w_new, rc))
@@ -192,17 +210,17 @@ def backward_recursion_expr(
     r"""The inward recursion of the Newton-Euler method (forces and moments).
 
     For i = n..1, everything in frame i, ``f_i`` and ``n_i`` are the force [N] and the
-    moment [N m] about the origin of frame i-1 that link i-1 exerts on link i:
+    moment [N m] about the origin of frame i that link i-1 exerts on link i:
 
     .. math::
         f_i &= {}^iR_{i+1} f_{i+1} + m_i a_{ci} \\
-        n_i &= {}^iR_{i+1} n_{i+1} + p_i \times ({}^iR_{i+1} f_{i+1})
-               + (p_i + r_{ci}) \times m_i a_{ci}
+        n_i &= {}^iR_{i+1} n_{i+1} + p_{i+1} \times ({}^iR_{i+1} f_{i+1})
+               + r_{ci} \times m_i a_{ci}
                + I_i \dot\omega_i + \omega_i \times I_i \omega_i
 
-    where ``p_i`` runs from origin i-1 to origin i and ``r_ci`` from origin i to the
-    centre of mass, and ``f_{n+1} = n_{n+1} = 0`` (no load beyond the payload, which is
-    lumped into the last link).
+    where ``p_{i+1}`` runs from origin i to origin i+1 (in frame i) and ``r_ci`` from
+    origin i to the centre of mass, and ``f_{n+1} = n_{n+1} = 0`` (no load beyond the
+    payload, which is lumped into the last link).
 
     Args:
         model: the robot.
@@ -215,6 +233,7 @@ def backward_recursion_expr(
     f_next = ca.SX.zeros(3)
     n_next = ca.SX.zeros(3)
     R_next = ca.SX.eye(3)  # i_R_{i+1}
+    p_next = ca.SX.zeros(3)  # origin i+1 in frame i
     out: list[tuple[ca.SX, ca.SX]] = [None] * model.n  # type: ignore[list-item]
     for i in reversed(range(model.n)):
         k, link = kin[i], links[i]
@@ -223,14 +242,9 @@ def backward_recursion_expr(
         N = I_c @ k.dw + ca.cross(k.w, I_c @ k.w)
         f_out = R_next @ f_next
         f_i = f_out + F
-        n_i = (
-            R_next @ n_next
-            + ca.cross(k.p, f_out)
-            + ca.cross(k.p + ca.DM(link.com), F)
-            + N
-        )
+        n_i = R_next @ n_next + ca.cross(p_next, f_out) + ca.cross(ca.DM(link.com), F) + N
         out[i] = (f_i, n_i)
-        f_next, n_next, R_next = f_i, n_i, k.R
+        f_next, n_next, R_next, p_next = f_i, n_i, k.R, k.p
     return out
 
 
@@ -257,9 +271,9 @@ def rnea_expr(
     r"""Joint efforts [N m or N] from the recursive Newton-Euler equations, (n, 1) SX.
 
     :func:`forward_recursion_expr`, then :func:`backward_recursion_expr`, then the
-    projection on the joint axis ``b_{i-1} = {}^iR_{i-1} z_0`` (expressed in frame i):
-    ``tau_i = b_{i-1} . n_i`` (revolute) or ``b_{i-1} . f_i`` (prismatic), plus the
-    armature, viscous and Coulomb friction terms.
+    projection on the joint axis ``s_i`` (in frame i): ``tau_i = s_i . n_i`` (revolute)
+    or ``s_i . f_i`` (prismatic), plus the armature, viscous and Coulomb friction
+    terms.
 
     Args:
         model: the robot.
@@ -270,9 +284,9 @@ def rnea_expr(
     kin = forward_recursion_expr(model, q, qd, qdd, gravity=gravity)
     forces = backward_recursion_expr(model, kin)
     tau = []
-    for i, (joint, k, (f_i, n_i)) in enumerate(zip(model.joints, kin, forces, strict=True)):
-        b = k.R.T @ Z0  # axis z_{i-1} in frame i
-        t = ca.dot(b, n_i) if joint.is_revolute else ca.dot(b, f_i)
+    for i, (joint, (f_i, n_i)) in enumerate(zip(model.joints, forces, strict=True)):
+        s = ca.DM(joint.axis)
+        t = ca.dot(s, n_i) if joint.is_revolute else ca.dot(s, f_i)
         t = t + joint.armature * qdd[i]
         if friction:
             t = t + joint.viscous * qd[i] + coulomb_term(joint, qd[i])

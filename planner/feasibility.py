@@ -162,8 +162,8 @@ def gravity_failure(problem: Problem) -> str:
     for j, joint in enumerate(model.joints):
         if joint.is_revolute:
             continue
-        # the joint's axis is z of the frame before it (the base's z for the first)
-        axes = [np.array([0.0, 0.0, 1.0]) if j == 0 else f[j - 1][:3, 2] for f in frames]
+        # the joint's axis in the base frame (fixed in its own frame)
+        axes = [f[j][:3, :3] @ np.array(joint.axis, float) for f in frames]
         if not all(abs(abs(float(z @ g_hat)) - 1.0) < 1e-9 for z in axes):
             continue
         weight = loads[0, j]

@@ -1,11 +1,18 @@
-"""Robot model files: validated, frozen descriptions of serial DH chains.
+r"""The robot model: a validated, frozen kinematic chain of moving joints.
 
-A model file (YAML) lists the joints of a serial chain of revolute and prismatic joints
-in standard (distal) Denavit-Hartenberg convention,
-``parent_T_child = Rz(theta + q) Tz(d) Tx(a) Rx(alpha)`` for a revolute joint and
-``Rz(theta) Tz(d + q) Tx(a) Rx(alpha)`` for a prismatic one. Link ``i`` carries frame
-``i`` at its distal end; its centre of mass and inertia are given in that frame. See
-``docs/model-format.md`` for every key; :func:`planner.io.load_model` reads one.
+Joint ``i`` (1..n) moves link ``i``, whose frame ``i`` is the joint's frame:
+
+.. math:: {}^{i-1}T_i(q_i) = \text{origin}_i \cdot M_i(q_i),
+
+where ``origin_i`` is the joint's fixed placement in frame ``i-1`` (frame 0 is the base)
+and ``M_i`` the rotation by ``q_i`` about ``axis_i`` (revolute, continuous) or the
+translation by ``q_i`` along it (prismatic), ``axis_i`` a unit vector of frame ``i``
+(the axis passes through the frame's origin). Link ``i``'s mass, centre of mass and
+inertia are given in frame ``i``. The tool frame is ``base_T_n @ flange @ tool_offset``.
+
+This is the URDF form of a serial chain; a Denavit-Hartenberg table is one way to produce
+it (:mod:`planner.dh`), a URDF file another (:mod:`planner.io.urdf_file`). See
+``docs/model-format.md`` for the files.
 """
 
 from __future__ import annotations
@@ -14,7 +21,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-JOINT_TYPES = ("revolute", "prismatic")
+JOINT_TYPES = ("revolute", "continuous", "prismatic")  # continuous: revolute, no range
+ROTARY = ("revolute", "continuous")
 AXES = ("x", "y", "z", "-x", "-y", "-z")
 # Coulomb friction's sign(qd) is smoothed as tanh(qd / w) with this default width w
 # [rad/s or m/s]: 99 % of the friction at 2.6 w (see docs/model-format.md).
@@ -26,7 +34,7 @@ class JointLimits:
     """Limits of one joint.
 
     Attributes:
-        lower, upper: position range [rad or m].
+        lower, upper: position range [rad or m]; -inf and +inf for a continuous joint.
         velocity: |qd| bound [rad/s or m/s].
         acceleration: |qdd| bound [rad/s^2 or m/s^2], or None for no bound.
         effort: |tau| bound [N m or N].
@@ -43,38 +51,40 @@ class JointLimits:
     effort_rate: float | None = None
 
 
+IDENTITY = tuple(tuple(float(x) for x in row) for row in np.eye(4))
+
+
 @dataclass(frozen=True)
 class Joint:
-    """One joint and the link it moves.
+    """One moving joint of the chain and the link it moves.
 
     Attributes:
         name: joint name (a CSV column suffix).
-        type: 'revolute' or 'prismatic'.
-        a, alpha, d, theta: DH constants [m, rad, m, rad]; the joint variable adds to
-            theta (revolute) or d (prismatic).
+        type: 'revolute', 'continuous' (revolute without a range) or 'prismatic'.
         limits: the joint's limits.
         mass: link mass [kg].
-        com: centre of mass in the link frame [m], shape (3,).
+        com: centre of mass in the link's (the joint's) frame [m], shape (3,).
         inertia: [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] about the centre of mass, in the link
             frame [kg m^2].
+        origin: ``{i-1}_T_i`` at q = 0, the joint's placement in its parent's frame,
+            (4, 4) as nested tuples [m].
+        axis: unit vector of the joint's axis in its own frame, shape (3,).
         viscous: viscous friction [N m s/rad or N s/m].
         coulomb: Coulomb friction [N m or N], applied as ``coulomb * tanh(qd / coulomb_width)``
             (:func:`planner.dynamics.coulomb_term`).
+        armature: rotor inertia reflected to the joint [kg m^2 or kg].
         coulomb_width: velocity width of the smooth sign of Coulomb friction [rad/s or
             m/s].
-        armature: rotor inertia reflected to the joint [kg m^2 or kg].
     """
 
     name: str
     type: str
-    a: float
-    alpha: float
-    d: float
-    theta: float
     limits: JointLimits
     mass: float
     com: tuple[float, float, float]
     inertia: tuple[float, float, float, float, float, float]
+    origin: tuple[tuple[float, ...], ...] = IDENTITY
+    axis: tuple[float, float, float] = (0.0, 0.0, 1.0)
     viscous: float = 0.0
     coulomb: float = 0.0
     armature: float = 0.0
@@ -82,12 +92,23 @@ class Joint:
 
     @property
     def is_revolute(self) -> bool:
-        return self.type == "revolute"
+        """True for a rotation (revolute or continuous), False for a translation."""
+        return self.type in ROTARY
 
     @property
     def inertia_matrix(self) -> np.ndarray:
         """Inertia about the centre of mass as a (3, 3) matrix [kg m^2]."""
         return inertia_matrix(self.inertia)
+
+    @property
+    def origin_matrix(self) -> np.ndarray:
+        """``origin`` as a (4, 4) array."""
+        return np.array(self.origin, dtype=float)
+
+    @property
+    def axis_in_parent(self) -> np.ndarray:
+        """The joint's axis in its parent's frame (constant), shape (3,)."""
+        return self.origin_matrix[:3, :3] @ np.array(self.axis, float)
 
 
 @dataclass(frozen=True)
@@ -149,13 +170,21 @@ class RobotModel:
         name: robot name.
         joints: the joints from base to tool.
         gravity: gravity vector in the base frame [m/s^2], shape (3,).
-        tool_offset: last-frame-to-tool transform, (4, 4) as nested tuples.
+        tool_offset: ``flange_T_tool``, (4, 4) as nested tuples: the tool in the
+            flange frame (for a DH model the flange is DH frame n, so this is the
+            model file's tool).
         tool_axis: axis of the tool frame that points along the tool ('x', '-z', ...).
         payload: the carried point mass.
         source: file the model was read from ('' when built in code).
         file_hash: sha256 of that file's bytes ('' when built in code).
         description: free text (where the numbers come from).
-        collision: the collision geometry (default: capsules around the DH skeleton).
+        collision: the collision geometry (default: capsules around the skeleton,
+            :mod:`planner.skeleton`).
+        flange: ``n_T_flange``, the frame the tool is given in, in the last link's
+            frame, (4, 4) as nested tuples: identity for a URDF, ``Tx(a_n) Rx(alpha_n)``
+            (DH frame n) for a DH table.
+        dh: the DH table the chain was built from (:class:`planner.dh.DHJoint`), empty
+            for other sources: shown by ``planner info``; nothing computes from it.
     """
 
     name: str
@@ -170,6 +199,8 @@ class RobotModel:
     file_hash: str = ""
     description: str = ""
     collision: Collision = field(default_factory=Collision)
+    flange: tuple[tuple[float, ...], ...] = IDENTITY
+    dh: tuple = ()
 
     @property
     def n(self) -> int:
@@ -187,6 +218,11 @@ class RobotModel:
         v = np.zeros(3)
         v["xyz".index(self.tool_axis[-1])] = sign
         return v
+
+    @property
+    def n_T_tool(self) -> np.ndarray:
+        """The tool frame in the last link's frame, ``flange @ tool_offset``, (4, 4)."""
+        return np.array(self.flange, float) @ np.array(self.tool_offset, float)
 
     def lower(self) -> np.ndarray:
         return np.array([j.limits.lower for j in self.joints])
@@ -225,7 +261,7 @@ def inertia_matrix(six: tuple[float, ...]) -> np.ndarray:
 
 
 def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    """Rotation Rz(yaw) Ry(pitch) Rx(roll), shape (3, 3)."""
+    """Rotation Rz(yaw) Ry(pitch) Rx(roll), shape (3, 3) (URDF's rpy)."""
     cr, sr, cp, sp, cy, sy = (np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch),
                               np.cos(yaw), np.sin(yaw))
     return np.array([
@@ -233,6 +269,16 @@ def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
         [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
         [-sp, cp * sr, cp * cr],
     ])
+
+
+def matrix_rpy(R) -> tuple[float, float, float]:
+    """(roll, pitch, yaw) [rad] with ``rpy_matrix(roll, pitch, yaw) == R``, pitch in
+    [-pi/2, pi/2] (at pitch = +-pi/2, roll = 0)."""
+    R = np.asarray(R, float)
+    pitch = float(np.arctan2(-R[2, 0], np.hypot(R[0, 0], R[1, 0])))
+    if np.hypot(R[0, 0], R[1, 0]) < 1e-12:  # gimbal lock: only roll -+ yaw is defined
+        return 0.0, pitch, float(np.arctan2(-R[0, 1], R[1, 1]))
+    return (float(np.arctan2(R[2, 1], R[2, 2])), pitch, float(np.arctan2(R[1, 0], R[0, 0])))
 
 
 def __getattr__(name: str):

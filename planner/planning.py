@@ -24,6 +24,7 @@ from planner.errors import PlannerError
 from planner.methods import METHODS, Method, check_supported, select
 from planner.problem import Objective, Problem, ToolTarget, reached_at_rest
 from planner.result import PlanResult, Status
+from planner.skeleton import reach_bound
 
 BASELINE_METHOD = "toppra_straight_line"
 
@@ -146,16 +147,9 @@ def compute_baseline(result: PlanResult) -> dict[str, Any]:
 
 def reach_radius(problem: Problem) -> float:
     """An upper bound of the tool's distance from the base origin [m] over the joint
-    ranges: the sum of each link's largest origin offset plus the tool offset."""
-    model = problem.robot.model
-    total = 0.0
-    for j, joint in enumerate(model.joints):
-        if joint.is_revolute:
-            d = abs(joint.d)
-        else:
-            d = max(abs(joint.d + problem.limits.lower[j]), abs(joint.d + problem.limits.upper[j]))
-        total += float(np.hypot(joint.a, d))
-    return total + float(np.linalg.norm(np.array(model.tool_offset)[:3, 3]))
+    ranges: the sum of the largest distances between successive frame origins, plus the
+    tool's offset from the last (:func:`planner.skeleton.reach_bound`)."""
+    return reach_bound(problem.robot.model, problem.limits.lower, problem.limits.upper)
 
 
 def reach_failure(problem: Problem) -> str:

@@ -1,8 +1,9 @@
 """The dynamics against an independent oracle (Pinocchio) and against physical invariants.
 
-Each arm of ``ARMS`` (the shipped models, and a seeded random chain whose prismatic
+Each arm of ``ARMS`` (the shipped models, a seeded random DH chain whose prismatic
 joints are not parallel to the rotations before them and whose inertias have products
-of inertia) is checked as it is and in variants built in code: a tool offset
+of inertia, and a seeded random chain with random placements and axes, not a DH table)
+is checked as it is and in variants built in code: a tool offset
 with a payload, added rotor inertia (armature), and viscous plus Coulomb friction. The
 oracle is a Pinocchio model of the same chain; the payload is added to it as a point
 mass at the tool frame (not by the project's own lumping), and friction, which
@@ -20,12 +21,24 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from planner import Joint, JointLimits, Payload, Robot, RobotModel
+from planner.dh import DHJoint, dh_model
 from planner.pinocchio_model import to_pinocchio
 
-ARMS = ("chula2", "puma560", "random")
+ARMS = ("chula2", "puma560", "random", "chain")
 VARIANTS = ("nominal", "payload", "armature", "friction")
 N_ORACLE = 1000  # random states per oracle comparison
 ORACLE_TOL = 1e-9  # |ours - Pinocchio|, in the quantity's SI unit
+
+
+def _random_inertia(rng: np.random.Generator) -> tuple[float, tuple]:
+    """A random mass [kg] and the inertia of a rotated box of it, as six numbers."""
+    mass = rng.uniform(0.5, 3.0)
+    box = rng.uniform(0.05, 0.4, size=3)  # edge lengths [m]
+    principal = mass / 12 * (np.sum(box**2) - box**2)
+    R = Rotation.from_rotvec(rng.normal(size=3)).as_matrix()
+    inertia = R @ np.diag(principal) @ R.T
+    return mass, (inertia[0, 0], inertia[1, 1], inertia[2, 2],
+                  inertia[0, 1], inertia[0, 2], inertia[1, 2])
 
 
 def _random_chain(seed: int, types: str = "RPRRPR") -> RobotModel:
@@ -39,7 +52,7 @@ def _random_chain(seed: int, types: str = "RPRRPR") -> RobotModel:
         R = Rotation.from_rotvec(rng.normal(size=3)).as_matrix()
         inertia = R @ np.diag(principal) @ R.T
         revolute = kind == "R"
-        joints.append(Joint(
+        joints.append(DHJoint(
             name=f"j{i + 1}", type="revolute" if revolute else "prismatic",
             a=rng.uniform(-0.3, 0.3), alpha=rng.uniform(-np.pi, np.pi),
             d=rng.uniform(-0.3, 0.3), theta=rng.uniform(-np.pi, np.pi),
@@ -50,7 +63,31 @@ def _random_chain(seed: int, types: str = "RPRRPR") -> RobotModel:
                      inertia[0, 1], inertia[0, 2], inertia[1, 2]),
         ))
     gravity = rng.normal(size=3)
-    return RobotModel(name="random", joints=tuple(joints),
+    return dh_model("random", joints, gravity=tuple(9.81 * gravity / np.linalg.norm(gravity)))
+
+
+def _random_placed_chain(seed: int, types: str = "RPRCRPR") -> RobotModel:
+    """A seeded random chain of placements and axes (no DH table): random origins, axes
+    along a coordinate axis or not, a continuous joint, tilted gravity."""
+    rng = np.random.default_rng(seed)
+    joints = []
+    for i, kind in enumerate(types):
+        origin = np.eye(4)
+        origin[:3, :3] = Rotation.from_rotvec(rng.normal(size=3)).as_matrix()
+        origin[:3, 3] = rng.uniform(-0.3, 0.3, size=3)
+        axis = rng.normal(size=3) if i % 2 else np.eye(3)[i % 3] * rng.choice([-1.0, 1.0])
+        mass, inertia = _random_inertia(rng)
+        rotary = kind in "RC"
+        lim = (JointLimits(-np.inf, np.inf, 3.0, None, 50.0) if kind == "C" else
+               JointLimits(-np.pi, np.pi, 3.0, 20.0, 50.0) if rotary else
+               JointLimits(-0.3, 0.3, 0.5, 5.0, 100.0))
+        joints.append(Joint(
+            name=f"j{i + 1}", type={"R": "revolute", "C": "continuous", "P": "prismatic"}[kind],
+            limits=lim, mass=mass, com=tuple(rng.uniform(-0.1, 0.1, size=3)), inertia=inertia,
+            origin=tuple(map(tuple, origin)), axis=tuple(axis / np.linalg.norm(axis)),
+        ))
+    gravity = rng.normal(size=3)
+    return RobotModel(name="chain", joints=tuple(joints),
                       gravity=tuple(9.81 * gravity / np.linalg.norm(gravity)))
 
 
@@ -85,7 +122,8 @@ def arm(robots):
             if name in robots and variant == "nominal":
                 cache[name, variant] = robots[name]
             else:
-                base = _random_chain(11) if name == "random" else robots[name].model
+                base = (_random_chain(11) if name == "random" else
+                        _random_placed_chain(12) if name == "chain" else robots[name].model)
                 cache[name, variant] = Robot(_variant(base, variant))
         return cache[name, variant]
 
@@ -119,7 +157,9 @@ def _states(model: RobotModel, count: int, seed: int):
     n = model.n
     acc = model.acceleration_limits()
     acc = np.where(np.isfinite(acc), acc, 10.0)
-    q = rng.uniform(model.lower(), model.upper(), size=(count, n))
+    lower = np.where(np.isfinite(model.lower()), model.lower(), -2 * np.pi)
+    upper = np.where(np.isfinite(model.upper()), model.upper(), 2 * np.pi)
+    q = rng.uniform(lower, upper, size=(count, n))
     qd = rng.uniform(-1.0, 1.0, size=(count, n)) * model.velocity_limits()
     qdd = rng.uniform(-1.0, 1.0, size=(count, n)) * acc
     return q, qd, qdd
@@ -250,7 +290,8 @@ def test_gravity_is_gradient_of_potential_energy(arm, name, variant):
 
 def _sine_motion(model: RobotModel, t: np.ndarray, rng: np.random.Generator):
     """q(t) = mid + sum_k A_k sin(w_k t + phi_k) and its two derivatives, each (T, n)."""
-    lo, hi = model.lower(), model.upper()
+    lo = np.where(np.isfinite(model.lower()), model.lower(), -np.pi)
+    hi = np.where(np.isfinite(model.upper()), model.upper(), np.pi)
     mid, half = (lo + hi) / 2, (hi - lo) / 2
     amp = rng.uniform(0.05, 0.3, size=(3, model.n)) * half
     w = rng.uniform(0.5, 3.0, size=(3, model.n))

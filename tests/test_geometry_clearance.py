@@ -6,9 +6,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from dh_reference import dh_frames_numpy, link_frames_numpy
 from geometry_reference import coal_distance
 
 from planner import Robot
+from planner.dh import DHJoint, dh_model
 from planner.errors import InputError
 from planner.geometry import (
     Box,
@@ -21,22 +23,18 @@ from planner.geometry import (
     interval_clearance_bound,
     shape_speed_weights,
 )
-from planner.model import Joint, JointLimits, RobotModel
+from planner.model import JointLimits, RobotModel
 
 
 def dh_frames(model: RobotModel, q: np.ndarray) -> list[np.ndarray]:
-    """base_T_i for i = 0..n from the DH table, plain numpy (the test's own reference)."""
-    T = np.eye(4)
-    out = [T]
-    for j, qi in zip(model.joints, q, strict=True):
-        theta = j.theta + (qi if j.is_revolute else 0.0)
-        d = j.d + (0.0 if j.is_revolute else qi)
-        ct, st, ca_, sa = np.cos(theta), np.sin(theta), np.cos(j.alpha), np.sin(j.alpha)
-        A = np.array([[ct, -st * ca_, st * sa, j.a * ct], [st, ct * ca_, -ct * sa, j.a * st],
-                      [0, sa, ca_, d], [0, 0, 0, 1.0]])
-        T = T @ A
-        out.append(T)
-    return out
+    """DH frames base_T_i for i = 0..n from the model's DH table, plain numpy (the test's
+    own reference)."""
+    return dh_frames_numpy(model.dh, q)
+
+
+def link_frames(model: RobotModel, q: np.ndarray) -> list[np.ndarray]:
+    """The chain's link frames (where the shapes are given), from the DH table."""
+    return link_frames_numpy(model.dh, q)
 
 
 def skeleton_points(model: RobotModel, q: np.ndarray, per_piece: int = 7) -> np.ndarray:
@@ -44,7 +42,7 @@ def skeleton_points(model: RobotModel, q: np.ndarray, per_piece: int = 7) -> np.
     frames = dh_frames(model, q)
     pts = []
     u = np.linspace(0.0, 1.0, per_piece)
-    for i, j in enumerate(model.joints, start=1):
+    for i, j in enumerate(model.dh, start=1):
         o, z = frames[i - 1][:3, 3], frames[i - 1][:3, 2]
         d = j.d + (0.0 if j.is_revolute else q[i - 1])
         mid = o + d * z
@@ -64,7 +62,7 @@ def point_segment(p, a, b) -> float:
 
 def posed_capsules(model, shapes, q) -> list[Capsule]:
     """The shapes in the base frame from the test's own frames."""
-    frames = dh_frames(model, q)
+    frames = link_frames(model, q)
     out = []
     for s in shapes:
         T = frames[s.frame]
@@ -84,7 +82,7 @@ def random_chain() -> RobotModel:
     for i, kind in enumerate(["revolute", "prismatic", "revolute", "revolute",
                               "prismatic", "revolute"]):
         lo, hi = (-2.5, 2.5) if kind == "revolute" else (-0.2, 0.3)
-        joints.append(Joint(
+        joints.append(DHJoint(
             name=f"j{i}", type=kind, a=float(rng.uniform(-0.3, 0.3)),
             alpha=float(rng.uniform(-np.pi, np.pi)), d=float(rng.uniform(-0.2, 0.3)),
             theta=float(rng.uniform(-1, 1)),
@@ -92,8 +90,7 @@ def random_chain() -> RobotModel:
             com=(0.0, 0.0, 0.0), inertia=(0.01, 0.01, 0.01, 0.0, 0.0, 0.0)))
     tool = np.eye(4)
     tool[:3, 3] = [0.05, -0.02, 0.1]
-    return RobotModel(name="random", joints=tuple(joints),
-                      tool_offset=tuple(tuple(r) for r in tool))
+    return dh_model("random", joints, tool_offset=tuple(tuple(r) for r in tool))
 
 
 @pytest.fixture(scope="module")
@@ -141,7 +138,11 @@ def test_radii_derived_from_the_models(arms):
     assert (puma[0], puma[2], puma[3]) == (0.13, 0.13, 0.08)
     shapes = {s.name: s for s in default_link_shapes(arms["puma560"].model)}
     assert set(shapes) == {"link 0 post", "link 2 a", "link 2 d3", "link 3 a", "link 3 d4"}
-    assert shapes["link 3 d4"].b == (0.0, 0.0, 0.4318)
+    # joint 4's axis piece, in link 3's frame (on joint 3's axis): from the foot at
+    # a3 = 0.0203 m along x_3, then d4 = 0.4318 m along z_3 of the DH table (y here,
+    # alpha3 = -pi/2)
+    d4 = shapes["link 3 d4"]
+    assert (d4.a, d4.b) == ((0.0203, 0.0, 0.0), (0.0203, 0.4318, 0.0))
 
 
 def test_radius_overrides_and_their_errors(arms):
@@ -220,7 +221,7 @@ def test_worst_names_the_binding_pair(arms):
 
 def _shape_points(model, shape, q, offsets, us):
     """Points of the posed shape: along the segment plus fixed offsets in its frame."""
-    T = dh_frames(model, q)[shape.frame]
+    T = link_frames(model, q)[shape.frame]
     ends = []
     for p, slide in ((shape.a, shape.a_slide), (shape.b, shape.b_slide)):
         ends.append(np.array(p) + (0 if slide is None else q[slide.joint] * np.array(
@@ -309,11 +310,13 @@ def test_custom_link_shapes_with_spheres_and_slides(arms):
 
     robot = arms["chula2"]
     model = robot.model
+    # in the link frames, on the joint axes: DH frame i is link frame i moved by
+    # Tx(a_i) (a = 0.3, 0.25, 0.08 for links 1, 2, 5; no twist on these)
     shapes = (
-        LinkCapsule(1, (-0.3, 0, 0), (0, 0, 0), 0.03, name="arm 1"),
-        LinkCapsule(3, (0, 0, -0.05), (0, 0, 0.02), 0.02, frame=2,
+        LinkCapsule(1, (0, 0, 0), (0.3, 0, 0), 0.03, name="arm 1"),
+        LinkCapsule(3, (0.25, 0, -0.05), (0.25, 0, 0.02), 0.02, frame=2,
                     a_slide=Slide(2, (0, 0, 1)), name="quill tip"),
-        link_sphere(5, (0.02, 0, 0), 0.03, name="tool ball"),
+        link_sphere(5, (0.10, 0, 0), 0.03, name="tool ball"),
     )
     clear = Clearances(robot, OBSTACLES, shapes=shapes, smoothing=0.0)
     assert "arm 1 vs tool ball" in clear.names

@@ -205,7 +205,7 @@ def test_bad_file_is_rejected_with_file_line_and_key(tmp_path, old, new, where, 
 def test_base_text_loads(tmp_path):
     model = load_model(_write(tmp_path, BASE))
     assert model.joint_names == ("shoulder", "slide")
-    assert model.joints[0].alpha == math.pi / 2
+    assert model.dh[0].alpha == math.pi / 2
     assert model.joints[0].limits.lower == -math.pi / 2
     assert model.joints[1].limits.acceleration is None  # omitted: no bound
     assert model.acceleration_limits()[1] == math.inf
@@ -221,7 +221,7 @@ def test_base_text_loads(tmp_path):
 ])
 def test_angles_may_be_written_as_multiples_of_pi(tmp_path, written, value):
     text = BASE.replace("alpha: pi/2", f"alpha: {written}", 1)
-    assert load_model(_write(tmp_path, text)).joints[0].alpha == pytest.approx(value, abs=1e-15)
+    assert load_model(_write(tmp_path, text)).dh[0].alpha == pytest.approx(value, abs=1e-15)
 
 
 @pytest.mark.parametrize(("text", "reason"), [
@@ -323,7 +323,7 @@ def test_chula2_matches_its_table(models_dir):
          (-0.04, 0, 0), (0.0002, 0.0003, 0.0003, 0, 0, 0)),
     ]
     assert model.joint_names == ("q1", "q2", "d3", "q4", "q5")
-    for joint, row in zip(model.joints, table, strict=True):
+    for joint, row in zip(model.dh, table, strict=True):
         lim = joint.limits
         got = (joint.name, joint.type, joint.a, joint.alpha, joint.d, joint.theta,
                (lim.lower, lim.upper), lim.velocity, lim.acceleration, lim.effort,

@@ -24,6 +24,7 @@ from planner.geometry import Capsule, HalfSpace, Sphere, model_link_shapes
 from planner.io import load_scenario
 from planner.problem import Problem
 from planner.result import Status
+from tests.dh_reference import link_frames_numpy
 from tests.geometry_reference import coal_geometry
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -35,23 +36,15 @@ INTERVALS = 24
 _PLANS: dict = {}
 
 
-def dh_frames(model, q: np.ndarray) -> list[np.ndarray]:
-    """base_T_i for i = 0..n, from the DH table (independent of planner.dynamics)."""
-    frames = [np.eye(4)]
-    for j, joint in enumerate(model.joints):
-        theta = joint.theta + (q[j] if joint.is_revolute else 0.0)
-        d = joint.d + (0.0 if joint.is_revolute else q[j])
-        ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(joint.alpha), np.sin(joint.alpha)
-        A = np.array([[ct, -st * ca, st * sa, joint.a * ct],
-                      [st, ct * ca, -ct * sa, joint.a * st],
-                      [0.0, sa, ca, d], [0.0, 0.0, 0.0, 1.0]])
-        frames.append(frames[-1] @ A)
-    return frames
+def link_frames(model, q: np.ndarray) -> list[np.ndarray]:
+    """The chain's link frames base_T_i for i = 0..n, from the DH table (independent of
+    planner.dynamics)."""
+    return link_frames_numpy(model.dh, q)
 
 
 def link_capsules(model, shapes, q) -> list[tuple[Capsule, int]]:
     """Each moving link shape as a base-frame Capsule, with its link index."""
-    frames = dh_frames(model, q)
+    frames = link_frames(model, q)
     out = []
     for s in shapes:
         ends = []

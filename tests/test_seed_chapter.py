@@ -25,12 +25,14 @@ import numpy as np
 import pytest
 
 from planner import load_robot
+from planner.dh import distal
 from planner.dynamics import (
+    LinkInertia,
     backward_recursion_expr,
-    dh_transform_expr,
     forward_recursion_expr,
-    link_inertias,
+    joint_transform_expr,
 )
+from planner.model import inertia_matrix
 from planner.pinocchio_model import to_pinocchio
 
 MODEL = Path(__file__).resolve().parents[1] / "models" / "chula2.yaml"
@@ -43,11 +45,14 @@ QUANTITIES = ("w", "dw", "v", "a", "v_c", "a_c", "f", "n")
 
 robot = load_robot(MODEL)
 model = robot.model
-J1, J2, J3, J4, J5 = model.joints
+DH = model.dh  # the model file's DH table; the chapter's frames are its DH frames
+J1, J2, J3, J4, J5 = DH
 # The chapter's symbols, read from the model file (the chapter gives no numbers).
 P = SimpleNamespace(l1=J1.a, l2=J2.a, l5=J5.a, D1=J1.d, D2=J2.d, d1=J1.d, d2=J2.d,
                     g=-model.gravity[2])
-LINK = link_inertias(model)
+# Each link's mass properties in DH frame i, as the model file gives them (no payload).
+LINK = [LinkInertia(j.mass, np.array(j.com, float), inertia_matrix(j.inertia)) for j in DH]
+E = [distal(j) for j in DH]  # DH frame i in the chain's link frame i (planner.dh)
 
 
 def _states() -> SimpleNamespace:
@@ -105,20 +110,36 @@ def assert_wrong(printed, reference, what: str) -> None:
 
 
 def model_quantities() -> dict[str, np.ndarray]:
-    """w, dw, v, a, v_c, a_c, f, n, p: (N, 5, 3); R = {i-1}_R_i and R0 = 0_R_i: (N, 5, 3, 3)."""
+    """w, dw, v, a, v_c, a_c, f, n, p: (N, 5, 3); R = {i-1}_R_i and R0 = 0_R_i: (N, 5, 3, 3),
+    in the chapter's DH frames and conventions.
+
+    The model computes in its link frames (on joint i's axis; moments about origin i):
+    DH frame i is link frame i times ``E_i = Tx(a_i) Rx(alpha_i)``, and DH origin i-1 lies
+    ``d_i (+ q_i)`` behind link origin i on joint i's axis, so the quantities are moved
+    there with the rigid-body formulas.
+    """
     q, qd, qdd = (ca.SX.sym(s, model.n) for s in ("q", "qd", "qdd"))
     kin = forward_recursion_expr(model, q, qd, qdd)
     forces = backward_recursion_expr(model, kin)
     outs = []
-    for k, (f, n) in zip(kin, forces, strict=True):
-        outs += [k.w, k.dw, k.v, k.a, k.v_c, k.a_c, f, n, k.p, ca.reshape(k.R.T, 9, 1)]
+    for i, (k, (f, n)) in enumerate(zip(kin, forces, strict=True)):
+        R_E, p_E = ca.DM(E[i][:3, :3]), ca.DM(E[i][:3, 3])
+        d = DH[i].d + (0 if DH[i].is_revolute else q[i])
+        r = -d * ca.DM([0.0, 0.0, 1.0])  # DH origin i-1 from link origin i, link frame i
+        v = R_E.T @ (k.v + ca.cross(k.w, p_E))
+        a = R_E.T @ (k.a + ca.cross(k.dw, p_E) + ca.cross(k.w, ca.cross(k.w, p_E)))
+        n_prev = R_E.T @ (n - ca.cross(r, f))
+        prev = ca.DM.eye(3) if i == 0 else ca.DM(E[i - 1][:3, :3])
+        R = prev.T @ k.R @ R_E
+        outs += [R_E.T @ k.w, R_E.T @ k.dw, v, a, R_E.T @ k.v_c, R_E.T @ k.a_c, R_E.T @ f,
+                 n_prev, R_E.T @ (p_E - r), ca.reshape(R.T, 9, 1)]
     fn = ca.Function("kin", [q, qd, qdd], [ca.vertcat(*outs)]).map(N_STATES)
     out = np.array(fn(S.q, S.qd, S.qdd)).T.reshape(N_STATES, model.n, 36)
     names = (*QUANTITIES, "p")
     res = {name: out[:, :, 3 * j : 3 * j + 3] for j, name in enumerate(names)}
     res["R"] = out[:, :, 27:36].reshape(N_STATES, model.n, 3, 3)
     frames = np.array([robot.frames(q) for q in S.q.T])
-    res["R0"] = frames[:, :, :3, :3]
+    res["R0"] = frames[:, :, :3, :3] @ np.array([e[:3, :3] for e in E])
     return res
 
 
@@ -134,7 +155,7 @@ def pinocchio_quantities() -> dict[str, np.ndarray]:
 
     pm, _ = to_pinocchio(model)
     dh_ids, com_ids = [], []
-    for i, (joint, link) in enumerate(zip(model.joints, LINK, strict=True)):
+    for i, (joint, link) in enumerate(zip(DH, LINK, strict=True)):
         after = pin.SE3(pin.utils.rotate("x", joint.alpha), np.array([joint.a, 0.0, 0.0]))
         com = after * pin.SE3(np.eye(3), np.asarray(link.com, float))
         for ids, name, place in ((dh_ids, "dh", after), (com_ids, "com", com)):
@@ -230,7 +251,7 @@ TABLE_2_1 = [
 @pytest.mark.parametrize("row", TABLE_2_1, ids=[f"link{r[0]}" for r in TABLE_2_1])
 def test_model_dh_row_matches_table_2_1(row):
     link, alpha_deg, a, d, theta = row
-    joint = model.joints[link - 1]
+    joint = DH[link - 1]
     assert np.degrees(joint.alpha) == pytest.approx(alpha_deg, abs=1e-12)
     assert joint.type == ("prismatic" if d == "q" else "revolute")
     assert isinstance(a, str) or joint.a == a
@@ -284,7 +305,10 @@ PRINTED_A = {"A_1^0": printed_A10, "A_2^1": printed_A21, "A_3^2": printed_A32,
 @pytest.mark.parametrize("i, name", list(enumerate(PRINTED_A, start=1)), ids=list(PRINTED_A))
 def test_printed_A_matches_dh_transform(i, name):
     qi = ca.SX.sym("q")
-    fn = ca.Function("A", [qi], [dh_transform_expr(model.joints[i - 1], qi)]).map(N_STATES)
+    # the model's A_i: DH frame i-1 to DH frame i through the chain's joint i
+    before = np.eye(4) if i == 1 else np.linalg.inv(E[i - 2])
+    A = ca.DM(before) @ joint_transform_expr(model.joints[i - 1], qi) @ ca.DM(E[i - 1])
+    fn = ca.Function("A", [qi], [A]).map(N_STATES)
     derived = np.array(fn(S.q[i - 1][None, :])).reshape(4, N_STATES, 4).transpose(1, 0, 2)
     assert_close(PRINTED_A[name](), derived, name)
 

@@ -8,8 +8,10 @@ import dataclasses
 import numpy as np
 import pytest
 import umsgpack
+from dh_reference import dh_frames_numpy
 
-from planner.model import Joint, JointLimits, RobotModel
+from planner.dh import DHJoint, dh_model
+from planner.model import JointLimits, RobotModel
 from planner.problem import JointTarget, Problem, ToolTarget
 from planner.robot import Robot
 from planner.trajectory import Trajectory
@@ -23,15 +25,15 @@ def chain_with_tilted_quill() -> Robot:
     """R-P-R with a prismatic joint on a tilted axis, non-zero a and d everywhere, a tool
     offset and a negative approach axis: what neither shipped arm has."""
     def joint(name, jtype, a, alpha, d, lower, upper):
-        return Joint(name=name, type=jtype, a=a, alpha=alpha, d=d, theta=0.1,
+        return DHJoint(name=name, type=jtype, a=a, alpha=alpha, d=d, theta=0.1,
                      limits=JointLimits(lower, upper, 1.0, None, 10.0), mass=1.0,
                      com=(0.0, 0.0, 0.0), inertia=(0.01, 0.01, 0.01, 0.0, 0.0, 0.0))
     offset = np.eye(4)
     offset[:3, 3] = [0.05, 0.0, 0.1]
-    return Robot(RobotModel(
-        name="tilted", joints=(joint("j1", "revolute", 0.2, 0.7, 0.3, -2.0, 2.0),
-                               joint("j2", "prismatic", 0.1, -0.4, 0.15, 0.05, 0.3),
-                               joint("j3", "revolute", 0.25, 0.0, 0.05, -2.0, 2.0)),
+    return Robot(dh_model(
+        "tilted", (joint("j1", "revolute", 0.2, 0.7, 0.3, -2.0, 2.0),
+                   joint("j2", "prismatic", 0.1, -0.4, 0.15, 0.05, 0.3),
+                   joint("j3", "revolute", 0.25, 0.0, 0.05, -2.0, 2.0)),
         tool_offset=tuple(map(tuple, offset)), tool_axis="-z"))
 
 
@@ -62,25 +64,32 @@ def same_segment(a, b, tol=1e-9) -> bool:
     return min(np.abs(a - b).max(), np.abs(a - b[::-1]).max()) < tol
 
 
+def _posed(arm, q):
+    """(link frames from Robot.frames, DH frames from the test's own DH formulas), 0..n."""
+    return (np.concatenate([np.eye(4)[None], arm.frames(q)]),
+            dh_frames_numpy(arm.model.dh, q))
+
+
 def test_links_join_consecutive_joint_origins_as_fk_places_them(arm):
-    """The d and a segments of link i run origin i-1 -> foot -> origin i, for any q."""
+    """The d and a segments run DH origin i-1 -> foot -> DH origin i, for any q, posed
+    by the link frames (on the axes) and compared with the DH table's own frames."""
     rng = np.random.default_rng(1)
     pieces = robot_pieces(arm.model)
     lo, hi = arm.model.lower(), arm.model.upper()
     for q in lo + (hi - lo) * rng.uniform(size=(4, arm.n)):
-        frames = np.concatenate([np.eye(4)[None], arm.frames(q)])
-        for i, j in enumerate(arm.model.joints, start=1):
-            by_name = {p.name: p for p in pieces if p.frame == i}
-            o_prev, o_i = frames[i - 1][:3, 3], frames[i][:3, 3]
-            foot = o_prev + (j.d + (0 if j.is_revolute else q[i - 1])) * frames[i - 1][:3, 2]
+        frames, dh = _posed(arm, q)
+        for i, j in enumerate(arm.model.dh, start=1):
+            o_prev, o_i = dh[i - 1][:3, 3], dh[i][:3, 3]
+            foot = o_prev + (j.d + (0 if j.is_revolute else q[i - 1])) * dh[i - 1][:3, 2]
             if j.is_revolute and abs(j.d) > 0:
-                assert same_segment(ends(by_name["d_segment"], frames[i]), np.array([o_prev,
-                                                                                      foot]))
+                d_seg = next(p for p in pieces if p.frame == i - 1 and p.name == "d_segment")
+                assert same_segment(ends(d_seg, frames[i - 1]), np.array([o_prev, foot]))
             if abs(j.a) > 0:
-                assert same_segment(ends(by_name["a_segment"], frames[i]), np.array([foot, o_i]))
+                a_seg = next(p for p in pieces if p.frame == i and p.name == "a_segment")
+                assert same_segment(ends(a_seg, frames[i]), np.array([foot, o_i]))
             housing = next(p for p in pieces if p.frame == i - 1 and p.name == f"joint_{i}")
             axis = np.diff(ends(housing, frames[i - 1]), axis=0)[0]
-            assert np.allclose(np.cross(axis, frames[i - 1][:3, 2]), 0, atol=1e-12)
+            assert np.allclose(np.cross(axis, dh[i - 1][:3, 2]), 0, atol=1e-12)
 
 
 def test_prismatic_rod_slides_through_its_fixed_sleeve(robots):
@@ -92,15 +101,16 @@ def test_prismatic_rod_slides_through_its_fixed_sleeve(robots):
             rod = next(p for p in pieces if p.frame == i and p.name == "rod")
             sleeve = next(p for p in pieces if p.frame == i - 1 and p.name == f"joint_{i}")
             q = np.zeros(arm.n)
-            heights = []  # rod and sleeve extents along z_{i-1}, in frame i-1
+            heights = []  # rod and sleeve extents along z_{i-1}, in DH frame i-1
             for value in (j.limits.lower, j.limits.upper):
                 q[i - 1] = value
-                frames = np.concatenate([np.eye(4)[None], arm.frames(q)])
-                prev_T_i = np.linalg.inv(frames[i - 1]) @ frames[i]
-                rod_z = np.sort(ends(rod, prev_T_i)[:, 2])
-                sleeve_z = np.sort(ends(sleeve, np.eye(4))[:, 2])
+                frames, dh = _posed(arm, q)
+                inv = np.linalg.inv(dh[i - 1])
+                rod_ends = ends(rod, inv @ frames[i])
+                sleeve_ends = ends(sleeve, inv @ frames[i - 1])
+                rod_z, sleeve_z = np.sort(rod_ends[:, 2]), np.sort(sleeve_ends[:, 2])
                 assert rod_z[0] <= sleeve_z[0] + 1e-12 and rod_z[1] >= sleeve_z[1] - 1e-12
-                assert np.allclose(ends(rod, prev_T_i)[:, :2], 0, atol=1e-12)  # on the axis
+                assert np.allclose(rod_ends[:, :2], 0, atol=1e-12)  # on the axis
                 heights.append(rod_z)
             stroke = j.limits.upper - j.limits.lower
             assert np.allclose(heights[1] - heights[0], stroke)
@@ -108,14 +118,15 @@ def test_prismatic_rod_slides_through_its_fixed_sleeve(robots):
 
 
 def scaled(model: RobotModel, k: float) -> RobotModel:
-    """Every length of the model times k."""
-    joints = tuple(dataclasses.replace(
+    """Every length of the model times k (its DH table's, rebuilt into a chain)."""
+    rows = tuple(dataclasses.replace(
         j, a=k * j.a, d=k * j.d,
         limits=j.limits if j.is_revolute else dataclasses.replace(
-            j.limits, lower=k * j.limits.lower, upper=k * j.limits.upper)) for j in model.joints)
+            j.limits, lower=k * j.limits.lower, upper=k * j.limits.upper)) for j in model.dh)
     offset = np.array(model.tool_offset)
     offset[:3, 3] *= k
-    return dataclasses.replace(model, joints=joints, tool_offset=tuple(map(tuple, offset)))
+    return dh_model(model.name, rows, tool_offset=tuple(map(tuple, offset)),
+                    tool_axis=model.tool_axis)
 
 
 def dimensions(piece) -> list[float]:

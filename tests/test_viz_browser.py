@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from dh_reference import dh_frames_numpy
 
 from planner.problem import JointTarget, Problem, ToolTarget
 from planner.trajectory import Trajectory
@@ -118,9 +119,9 @@ def scrub(p, t: float) -> float:
 
 def skeleton(robot, q) -> np.ndarray:
     """Points on the drawn arm's axes at q: every origin, foot and segment midpoint (M, 3)."""
-    frames = np.concatenate([np.eye(4)[None], robot.frames(q)])
+    frames = dh_frames_numpy(robot.model.dh, q)
     points = [frames[0][:3, 3]]
-    for i, j in enumerate(robot.model.joints, start=1):
+    for i, j in enumerate(robot.model.dh, start=1):
         o_prev, o_i = frames[i - 1][:3, 3], frames[i][:3, 3]
         foot = o_prev + (j.d + (0.0 if j.is_revolute else q[i - 1])) * frames[i - 1][:3, 2]
         points += [(o_prev + foot) / 2, foot, (foot + o_i) / 2, o_i]

@@ -1,4 +1,5 @@
-"""``planner info MODEL``: the DH table, limits and inertias of a model, as tables."""
+"""``planner info MODEL``: the chain (or DH table), limits and inertias of a model, as
+tables."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import argparse
 from planner.geometry import model_link_shapes
 from planner.geometry.records import describe_link_shape
 from planner.io.model_file import load_model
+from planner.model import matrix_rpy
 from planner.report import format_table
 
 
@@ -27,10 +29,19 @@ def summary(model) -> str:
         lines.append(model.description)
     lines.append(f"gravity {list(model.gravity)} m/s^2, tool approach axis {model.tool_axis}")
     lines.append("")
-    lines += format_table(
-        ["joint", "type", "a [m]", "alpha [rad]", "d [m]", "theta [rad]"],
-        [[j.name, j.type, *(_num(x) for x in (j.a, j.alpha, j.d, j.theta))]
-         for j in model.joints], align="llrrrr")
+    if model.dh:
+        lines += format_table(
+            ["joint", "type", "a [m]", "alpha [rad]", "d [m]", "theta [rad]"],
+            [[j.name, j.type, *(_num(x) for x in (j.a, j.alpha, j.d, j.theta))]
+             for j in model.dh], align="llrrrr")
+    else:
+        lines += format_table(
+            ["joint", "type", "x [m]", "y [m]", "z [m]", "roll", "pitch", "yaw", "axis"],
+            [[j.name, j.type, *(_num(x) for x in j.origin_matrix[:3, 3]),
+              *(_num(x) for x in matrix_rpy(j.origin_matrix[:3, :3])),
+              " ".join(_num(x) for x in j.axis)] for j in model.joints],
+            align="llrrrrrrl")
+        lines.append("origin of each joint in its parent's frame (rpy [rad]), axis in its own")
     lines.append("")
     rows = []
     for j in model.joints:
@@ -46,8 +57,9 @@ def summary(model) -> str:
         ["joint", "mass [kg]", "com x [m]", "com y [m]", "com z [m]",
          "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz"],
         [[j.name, _num(j.mass), *(_num(x) for x in j.com), *(_num(x) for x in j.inertia)]
-         for j in model.joints], align="l" + "r" * 10)
-    lines.append("inertias [kg m^2] about the centre of mass, in the link's frame")
+         for j in (model.dh or model.joints)], align="l" + "r" * 10)
+    lines.append("inertias [kg m^2] about the centre of mass, in the link's frame"
+                 + (" (DH frame i)" if model.dh else ""))
     if model.payload.mass > 0:
         lines.append(f"payload {model.payload.mass:g} kg at {list(model.payload.position)} m")
     lines.append("")

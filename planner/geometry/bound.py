@@ -5,16 +5,15 @@ possibly sliding with prismatic joints). A point ``x`` of it moves with
 
 .. math:: \dot x = \sum_{j \le f} J_j(x)\,\dot q_j + R_f \dot p,
 
-where ``J_j(x) = z_{j-1} \times (x - o_{j-1})`` for a revolute joint j and
-``J_j = z_{j-1}`` for a prismatic one, and ``p`` is the point in frame f (moving only
-through the slides). For a revolute joint, ``|J_j(x)|`` is the distance of x from
-axis j, at most ``|x - c_j|`` for the axis point ``c_j = o_{j-1} + d_j z_{j-1} =
-o_j - a_j x_j``, so
+where ``J_j(x) = u_j \times (x - o_j)`` for a revolute joint j (axis ``u_j`` through
+the origin ``o_j`` of frame j, :mod:`planner.model`) and ``J_j = u_j`` for a prismatic
+one, and ``p`` is the point in frame f (moving only through the slides). For a revolute
+joint, ``|J_j(x)|`` is the distance of x from axis j, at most ``|x - o_j|``, so
 
-- if ``j = f``: ``|J_j(x)| <= max |p - (-a_f, 0, 0)|`` over the shape (in frame f);
-- if ``j < f``: ``|J_j(x)| <= |a_j| + sum_{m=j+1}^{f} l_m + e``, with
-  ``l_m = max_q |o_m - o_{m-1}| = hypot(a_m, max |d_m (+ q_m)|)`` and ``e`` the
-  shape's extent from ``o_f``;
+- if ``j = f``: ``|J_j(x)| <= max |p|`` over the shape (in frame f);
+- if ``j < f``: ``|J_j(x)| <= sum_{m=j+1}^{f} l_m + e``, with
+  ``l_m = max_q |o_m - o_{m-1}|`` (:func:`planner.skeleton.origin_offsets`) and ``e``
+  the shape's extent from ``o_f``;
 
 where a distance's maximum over a capsule is reached at an end point's sphere (a convex
 function) and over a slide's range at a range end (convex in q). A prismatic joint
@@ -45,23 +44,13 @@ are used, the bound still holds: it only decreases.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
 
 from planner.geometry.shapes import LinkCapsule
 from planner.model import RobotModel
-
-
-def _piece_lengths(model: RobotModel) -> np.ndarray:
-    """``l_m = max_q |o_m - o_{m-1}|`` for m = 1..n, shape (n,)."""
-    out = []
-    for j in model.joints:
-        d = abs(j.d) if j.is_revolute else max(abs(j.d + j.limits.lower),
-                                               abs(j.d + j.limits.upper))
-        out.append(math.hypot(j.a, d))
-    return np.array(out)
+from planner.skeleton import origin_offsets
 
 
 def _extent_from(shape: LinkCapsule, model: RobotModel, origin) -> float:
@@ -80,7 +69,7 @@ def _extent_from(shape: LinkCapsule, model: RobotModel, origin) -> float:
 def shape_speed_weights(model: RobotModel, shapes: Sequence[LinkCapsule]) -> np.ndarray:
     """Weights ``w`` [m/rad or 1] such that no point of shape k moves faster than
     ``w[k] @ |qd|`` [m/s], shape (len(shapes), n); see the module's docstring."""
-    lengths = _piece_lengths(model)
+    lengths = origin_offsets(model)
     weights = np.zeros((len(shapes), model.n))
     for k, shape in enumerate(shapes):
         shape.check_model(model.n)
@@ -95,10 +84,10 @@ def shape_speed_weights(model: RobotModel, shapes: Sequence[LinkCapsule]) -> np.
             joint = model.joints[j]
             if not joint.is_revolute:
                 weights[k, j] = 1.0
-            elif j == f - 1:  # measured from the axis point (-a_f, 0, 0) of frame f
-                weights[k, j] = _extent_from(shape, model, (-joint.a, 0.0, 0.0))
+            elif j == f - 1:  # measured from the origin of frame f, on the axis
+                weights[k, j] = extent
             else:
-                weights[k, j] = abs(joint.a) + float(np.sum(lengths[j + 1:f])) + extent
+                weights[k, j] = float(np.sum(lengths[j + 1:f])) + extent
         for j, dn in slide.items():
             weights[k, j] += dn
     return weights

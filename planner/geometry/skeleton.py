@@ -1,17 +1,19 @@
-r"""Default link shapes: capsules around the DH skeleton of a model.
+r"""Default link shapes: capsules around the skeleton of a model.
 
-The skeleton is the polyline through the frame origins: joint ``i`` goes from origin
-``o_{i-1}`` along ``z_{i-1}`` by ``d_i`` (``d_i + q_i`` for a prismatic joint) and then
-along ``x_i`` by ``a_i`` to ``o_i``. Each piece of non-zero length becomes a capsule:
+The skeleton (:mod:`planner.skeleton`) is the polyline through the joint frames: from
+the origin of frame ``i-1`` to the foot of the perpendicular onto joint i's axis, then
+along the axis to the origin of frame ``i`` (for a DH table, ``a_{i-1}`` along
+``x_{i-1}``, then ``d_i`` along ``z_{i-1}``). Each bone of non-zero length becomes a
+capsule:
 
-- the d piece of joint i, in frame i-1 from ``(0, 0, 0)`` to ``(0, 0, d_i)``; for a
-  prismatic joint the end point slides with ``q_i`` along z (a :class:`Slide`), and the
-  capsule belongs to link i (it is the quill that joint i moves); for a revolute joint
-  the piece lies on joint i's axis, is fixed in frame i-1 and belongs to link i-1 (for
-  joint 1 that is the base post, link 0);
-- the a piece of joint i, in frame i from ``(-a_i, 0, 0)`` to the origin, link i;
-- the tool: in frame n from the origin to the tool point (``RobotModel.tool_offset``),
-  link n.
+- the piece to the foot of joint i+1's axis, in frame i, link i (``'link i a'``);
+- the piece along joint i's axis, in frame i-1: for a prismatic joint its end point
+  slides with ``q_i`` along the axis (a :class:`Slide`), and the capsule belongs to
+  link i (it is the quill that joint i moves, ``'link i d'``); for a revolute joint the
+  piece lies on joint i's axis, is fixed in frame i-1 and belongs to link i-1
+  (``'link i-1 d<i>'``; for joint 1 that is the base post, ``'link 0 post'``);
+- after the last joint: to the flange (``'link n a'``; DH frame n of a DH model), then to
+  the tool point (``'link n tool'``).
 
 Radii (:func:`derived_link_radii`): a link's radius is that of the solid cylinder with
 the link's mass and its moment of inertia about the axis of its longest piece,
@@ -37,60 +39,34 @@ import numpy as np
 from planner.errors import InputError
 from planner.geometry.shapes import LinkCapsule, Slide
 from planner.model import RobotModel
+from planner.skeleton import Bone, bone_length, bones, reach_bound
 
 FALLBACK_RADIUS_FRACTION = 0.05  # of the reach, when no link has mass data
-_ZERO = 1e-12  # [m] a piece shorter than this is not drawn as a capsule
 
 
-def _pieces(model: RobotModel) -> list[tuple[int, int, tuple, tuple, Slide | None, str]]:
-    """(link, frame, a, b, b_slide, label) for every piece of the skeleton."""
-    out = []
-    for i, joint in enumerate(model.joints, start=1):
-        if not joint.is_revolute:
-            out.append((i, i - 1, (0.0, 0.0, 0.0), (0.0, 0.0, joint.d),
-                        Slide(i - 1, (0.0, 0.0, 1.0)), "d"))
-        elif abs(joint.d) > _ZERO:
-            link = i - 1
-            label = "post" if i == 1 else f"d{i}"
-            out.append((link, i - 1, (0.0, 0.0, 0.0), (0.0, 0.0, joint.d), None, label))
-        if abs(joint.a) > _ZERO:
-            out.append((i, i, (-joint.a, 0.0, 0.0), (0.0, 0.0, 0.0), None, "a"))
-    tool = np.array(model.tool_offset)[:3, 3]
-    if np.linalg.norm(tool) > _ZERO:
-        out.append((model.n, model.n, (0.0, 0.0, 0.0), tuple(map(float, tool)), None, "tool"))
-    return out
+def _label(bone: Bone) -> str:
+    if bone.kind == "d" and bone.slide is None:
+        return f"d{bone.joint + 1}"
+    return bone.kind
 
 
-def _axis_in_link_frame(model: RobotModel, link: int, frame: int, a, b) -> np.ndarray:
-    """Unit direction of a piece, in the frame of ``link`` (where the inertia is)."""
-    u = np.asarray(b, float) - np.asarray(a, float)
-    if frame == link - 1:  # z_{i-1} seen from frame i: (0, sin alpha_i, cos alpha_i)
-        alpha = model.joints[link - 1].alpha
-        u = np.array([0.0, math.sin(alpha), math.cos(alpha)]) * (np.linalg.norm(u) or 1.0)
+def _axis_in_link_frame(model: RobotModel, bone: Bone) -> np.ndarray:
+    """Unit direction of a bone, in the frame of its link (where the inertia is)."""
+    if bone.frame == bone.link - 1:  # a quill, along its joint's axis (fixed in frame i)
+        return np.array(model.joints[bone.link - 1].axis, float)
+    u = np.subtract(bone.b, bone.a)
     norm = np.linalg.norm(u)
     return u / norm if norm > 0 else np.array([0.0, 0.0, 1.0])
-
-
-def _reach(model: RobotModel) -> float:
-    total = 0.0
-    for j in model.joints:
-        d = abs(j.d) if j.is_revolute else max(abs(j.d + j.limits.lower),
-                                               abs(j.d + j.limits.upper))
-        total += math.hypot(j.a, d)
-    return total + float(np.linalg.norm(np.array(model.tool_offset)[:3, 3]))
 
 
 def derived_link_radii(model: RobotModel) -> dict[int, float]:
     """The default radius [m] of every link 0..n (see the module's docstring)."""
     longest: dict[int, tuple[float, np.ndarray]] = {}
-    for link, frame, a, b, slide, _ in _pieces(model):
-        length = float(np.linalg.norm(np.subtract(b, a)))
-        if slide is not None:
-            j = model.joints[slide.joint]
-            length = max(abs(j.d + j.limits.lower), abs(j.d + j.limits.upper))
-        axis = _axis_in_link_frame(model, link, frame, a, b)
-        if link not in longest or length > longest[link][0]:
-            longest[link] = (length, axis)
+    for bone in bones(model):
+        length = bone_length(model, bone)
+        axis = _axis_in_link_frame(model, bone)
+        if bone.link not in longest or length > longest[bone.link][0]:
+            longest[bone.link] = (length, axis)
     derived: dict[int, float] = {}
     for link, (_, axis) in longest.items():
         if link == 0:
@@ -101,7 +77,7 @@ def derived_link_radii(model: RobotModel) -> dict[int, float]:
             rho = math.sqrt(2.0 * inertia / joint.mass)
             derived[link] = math.ceil(rho * 100.0 - 1e-9) / 100.0
     fallback = max(derived.values()) if derived else (
-        math.ceil(FALLBACK_RADIUS_FRACTION * _reach(model) * 100.0) / 100.0 or 0.01)
+        math.ceil(FALLBACK_RADIUS_FRACTION * reach_bound(model) * 100.0) / 100.0 or 0.01)
     return {link: derived.get(link, fallback) for link in range(model.n + 1)}
 
 
@@ -110,7 +86,7 @@ def default_link_shapes(
     radius: float | None = None,
     radii: Mapping[int, float] | None = None,
 ) -> tuple[LinkCapsule, ...]:
-    """Capsules that contain the DH skeleton of ``model`` (see the module's docstring).
+    """Capsules that contain the skeleton of ``model`` (see the module's docstring).
 
     Args:
         model: the robot model.
@@ -134,7 +110,8 @@ def default_link_shapes(
                              key=f"radii[{link}]")
         table[link] = value
     return tuple(
-        LinkCapsule(link, a, b, table[link], frame=frame, b_slide=slide,
-                    name=f"link {link} {label}")
-        for link, frame, a, b, slide, label in _pieces(model)
+        LinkCapsule(bone.link, bone.a, bone.b, table[bone.link], frame=bone.frame,
+                    b_slide=None if bone.slide is None else Slide(bone.slide, bone.direction),
+                    name=f"link {bone.link} {_label(bone)}")
+        for bone in bones(model)
     )

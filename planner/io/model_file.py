@@ -10,14 +10,13 @@ from pathlib import Path
 
 import numpy as np
 
+from planner.dh import DH_JOINT_TYPES, DHJoint, dh_model
 from planner.errors import InputError
 from planner.io.yaml_reader import Reader, load_yaml
 from planner.model import (
     AXES,
     COULOMB_WIDTH,
-    JOINT_TYPES,
     Collision,
-    Joint,
     JointLimits,
     LinkShape,
     Payload,
@@ -64,14 +63,7 @@ def load_model(path: str | Path) -> RobotModel:
     del convention  # only standard DH is implemented
     gravity = root.vector("gravity", 3, (0.0, 0.0, -9.81))
 
-    tool_offset = np.eye(4)
-    tool_axis = "z"
-    tool = root.sub("tool", None)
-    if tool is not None:
-        tool.check_keys(("position", "rpy", "approach_axis"))
-        tool_offset[:3, 3] = tool.vector("position", 3, (0.0, 0.0, 0.0))
-        tool_offset[:3, :3] = rpy_matrix(*tool.vector("rpy", 3, (0.0, 0.0, 0.0), angle=True))
-        tool_axis = tool.text("approach_axis", "z", choices=AXES)
+    tool_offset, tool_axis = read_tool(root)
 
     pay = root.sub("payload", None)
     payload = Payload() if pay is None else read_payload(pay)
@@ -96,9 +88,9 @@ def load_model(path: str | Path) -> RobotModel:
             r = root.item_reader("joints", i, items[i])
             r.error(f"joint name '{nm}' is used twice", "name")
 
-    return RobotModel(
-        name=name,
-        joints=tuple(joints),
+    return dh_model(
+        name,
+        joints,
         gravity=gravity,
         tool_offset=tuple(tuple(float(x) for x in row) for row in tool_offset),
         tool_axis=tool_axis,
@@ -108,6 +100,20 @@ def load_model(path: str | Path) -> RobotModel:
         description=description,
         collision=collision,
     )
+
+
+def read_tool(root: Reader) -> tuple[np.ndarray, str]:
+    """A model's ``tool: {position, rpy, approach_axis}``: the tool in the flange frame,
+    (4, 4), and its approach axis."""
+    tool_offset = np.eye(4)
+    tool_axis = "z"
+    tool = root.sub("tool", None)
+    if tool is not None:
+        tool.check_keys(("position", "rpy", "approach_axis"))
+        tool_offset[:3, 3] = tool.vector("position", 3, (0.0, 0.0, 0.0))
+        tool_offset[:3, :3] = rpy_matrix(*tool.vector("rpy", 3, (0.0, 0.0, 0.0), angle=True))
+        tool_axis = tool.text("approach_axis", "z", choices=AXES)
+    return tool_offset, tool_axis
 
 
 def _read_joint_collision(r: Reader, link: int) -> tuple[float | None, list[LinkShape]]:
@@ -161,12 +167,12 @@ def read_payload(r: Reader, *, mass: float | None = 0.0) -> Payload:
                    position=r.vector("position", 3, (0.0, 0.0, 0.0)))
 
 
-def _read_joint(r: Reader) -> Joint:
+def _read_joint(r: Reader) -> DHJoint:
     r.check_keys(_JOINT_KEYS)
     name = r.text("name")
     if not name.strip() or any(c in name for c in ", \t\n\"'"):
         r.error("must be a non-empty name without spaces, commas or quotes", "name")
-    jtype = r.text("type", choices=JOINT_TYPES)
+    jtype = r.text("type", choices=DH_JOINT_TYPES)
 
     dh = r.sub("dh")
     dh.check_keys(("a", "alpha", "d", "theta"))
@@ -208,7 +214,7 @@ def _read_joint(r: Reader) -> Joint:
         width = fr.number("coulomb_width", COULOMB_WIDTH, positive=True)
     armature = r.number("armature", 0.0, nonnegative=True)
 
-    return Joint(
+    return DHJoint(
         name=name, type=jtype, a=a, alpha=alpha, d=d, theta=theta,
         limits=JointLimits(pos[0], pos[1], velocity, acceleration, effort, jerk, effort_rate),
         mass=mass, com=com, inertia=inertia,
@@ -265,6 +271,8 @@ def checked_robot(model: RobotModel) -> Robot:
     robot = Robot(model)
     lower = np.array([j.limits.lower for j in model.joints])
     upper = np.array([j.limits.upper for j in model.joints])
+    lower, upper = np.where(np.isfinite(lower), lower, -np.pi), np.where(
+        np.isfinite(upper), upper, np.pi)  # a continuous joint: one turn
     rng = np.random.default_rng(20261215)
     configs = [0.5 * (lower + upper)] + [rng.uniform(lower, upper)
                                          for _ in range(MASS_SAMPLES - 1)]
@@ -289,4 +297,4 @@ def checked_robot(model: RobotModel) -> Robot:
     return robot
 
 
-__all__ = ["checked_robot", "load_model", "load_robot", "read_payload"]
+__all__ = ["checked_robot", "load_model", "load_robot", "read_payload", "read_tool"]

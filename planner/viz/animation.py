@@ -165,7 +165,7 @@ def build_animation(robot: Robot, motion: Trajectory | Samples, problem: Problem
     rate = DEFAULT_RATE if rate is None else float(rate)
     t, q = motion_samples(motion, rate)
     frames = link_frames(robot, q)
-    tool = (frames[:, -1] @ np.asarray(robot.model.tool_offset, float))[:, :3, 3]
+    tool = (frames[:, -1] @ robot.model.n_T_tool)[:, :3, 3]
     sizes = SceneSizes.from_model(robot.model)
 
     commands = look_commands() + robot_commands(robot.model, sizes)

@@ -1,14 +1,14 @@
-"""The arm and its problem as meshcat scene objects, drawn from the model's DH table.
+"""The arm and its problem as meshcat scene objects, drawn from the model's chain.
 
-Every solid piece is rigid in one link frame: frame 0 is the base, frame ``i`` the
-distal frame of link ``i`` (``Robot.frames``). With the standard DH transform
-``A_i = Rz(theta) Tz(d) Tx(a) Rx(alpha)``, link ``i`` runs from origin ``i-1`` along
-``z_{i-1}`` (the ``d`` segment) to the foot of the common normal, then along ``x_i``
-(the ``a`` segment) to origin ``i``. In frame ``i`` that foot is ``P = (-a, 0, 0)`` and
-``z_{i-1}`` is ``u = (0, sin alpha, cos alpha)``, so both segments are drawn in frame
-``i``. The housing of joint ``i`` (a cylinder along ``z_{i-1}``) is rigid in frame
-``i-1``. A prismatic joint gets a fixed sleeve at origin ``i-1`` and a rod rigid in
-frame ``i``, long enough to stay in the sleeve over the whole stroke, so it slides.
+Every solid piece is rigid in one link frame: frame 0 is the base, frame ``i`` the frame
+of link ``i`` (``Robot.frames``), on joint i's axis. The links are drawn along the
+skeleton's bones (:mod:`planner.skeleton`): from the origin of frame ``i-1`` to the foot
+of the perpendicular onto joint i's axis (the ``a`` segment, rigid in frame ``i-1``),
+then along the axis to the origin of frame ``i`` (the ``d`` segment, on the axis); after
+the last joint to the flange and the tool. The housing of revolute joint ``i`` (a
+cylinder along its axis) sits at the origin of frame ``i``, rigid in frame ``i-1``. A
+prismatic joint gets a fixed sleeve at the foot (rigid in frame ``i-1``) and a rod rigid
+in frame ``i``, long enough to stay in the sleeve over the whole stroke, so it slides.
 
 Sizes follow :func:`model_reach`, the sum of the model's lengths. Paths in the scene:
 ``/meshcat/robot/base``, ``/meshcat/robot/link_<i>`` (the animated frames),
@@ -26,6 +26,7 @@ from meshcat.commands import SetObject, SetTransform
 from meshcat.path import Path
 
 from planner.model import RobotModel
+from planner.skeleton import axis_split, bones
 
 ROOT = ("meshcat",)
 COLORS = {
@@ -36,14 +37,15 @@ COLORS = {
 
 
 def model_reach(model: RobotModel) -> float:
-    """Sum of the chain's lengths [m]: |a| + |d| of every joint, the largest |travel| of
-    every prismatic joint and the tool offset's length; at least 1 mm."""
+    """Sum of the chain's lengths [m]: every bone of the skeleton at q = 0 (for a DH
+    table, ``|a| + |d|`` of every joint and the tool offset's length), plus the largest
+    |travel| of every prismatic joint; at least 1 mm."""
     total = 0.0
+    for bone in bones(model):
+        total += float(np.linalg.norm(np.subtract(bone.b, bone.a)))
     for j in model.joints:
-        total += abs(j.a) + abs(j.d)
         if not j.is_revolute:
             total += max(abs(j.limits.lower), abs(j.limits.upper))
-    total += float(np.linalg.norm(np.asarray(model.tool_offset)[:3, 3]))
     return max(total, 1e-3)
 
 
@@ -140,47 +142,49 @@ def robot_pieces(model: RobotModel, sizes: SceneSizes | None = None) -> list[Pie
     base_h = 1.5 * r
     pieces = [Piece(0, "plate", g.Cylinder(base_h, 4.0 * r), _phong("base"),
                     along([0, 0, 0], [0, 0, base_h]))]
-    for i, j in enumerate(model.joints, start=1):
-        P = np.array([-j.a, 0.0, 0.0])
-        u = np.array([0.0, np.sin(j.alpha), np.cos(j.alpha)])
+    for i, j in enumerate(model.joints):
+        f, u, offset = axis_split(model, i)
         if j.is_revolute:
-            pieces.append(Piece(i - 1, f"joint_{i}", g.Cylinder(s.housing_length,
+            t = f + offset * u
+            pieces.append(Piece(i, f"joint_{i + 1}", g.Cylinder(s.housing_length,
                                                                  s.housing_radius),
-                                _phong("housing"), along([0, 0, -s.housing_length / 2],
-                                                         [0, 0, s.housing_length / 2])))
-            if abs(j.d) > eps:
-                pieces.append(Piece(i, "d_segment", g.Cylinder(abs(j.d), r), _phong("link"),
-                                    along(P - j.d * u, P)))
+                                _phong("housing"), along(t - 0.5 * s.housing_length * u,
+                                                         t + 0.5 * s.housing_length * u)))
         else:
-            pieces += _quill(i, j, P, u, s)
-        if abs(j.a) > eps:
-            pieces.append(Piece(i, "a_segment", g.Cylinder(abs(j.a), r), _phong("link"),
-                                along(P, [0, 0, 0])))
+            pieces += _quill(i + 1, j, f, u, offset, s)
+    for bone in bones(model):
+        if bone.slide is not None:
+            continue  # the quill's rod draws it
+        length = float(np.linalg.norm(np.subtract(bone.b, bone.a)))
+        if length <= eps:
+            continue
+        name, radius = ("tool_offset", 0.6 * r) if bone.kind == "tool" else (
+            "a_segment" if bone.kind == "a" else "d_segment", r)
+        pieces.append(Piece(bone.frame, name, g.Cylinder(length, radius), _phong("link"),
+                            along(bone.a, bone.b)))
     n = model.n
-    n_T_tool = np.asarray(model.tool_offset, float)
+    n_T_tool = model.n_T_tool
     tool_origin = n_T_tool[:3, 3]
-    if np.linalg.norm(tool_origin) > eps:
-        pieces.append(Piece(n, "tool_offset", g.Cylinder(float(np.linalg.norm(tool_origin)),
-                                                         0.6 * r),
-                            _phong("link"), along([0, 0, 0], tool_origin)))
     axis_n = n_T_tool[:3, :3] @ model.tool_axis_vector
     pieces += arrow_pieces(n, "tool", tool_origin, axis_n, s.tool_length, 0.45 * r, "tool")
     return pieces
 
 
-def _quill(i: int, j, P: np.ndarray, u: np.ndarray, s: SceneSizes) -> list[Piece]:
-    """Sleeve (rigid in frame i-1, from origin i-1 along z_{i-1}, on the side away from the
-    stroke) and rod (rigid in frame i, from the foot P through the whole sleeve at every
-    position of the stroke, and a little beyond)."""
-    z_lo, z_hi = j.d + j.limits.lower, j.d + j.limits.upper  # the foot's range on z_{i-1}
+def _quill(i: int, j, foot: np.ndarray, u: np.ndarray, offset: float,
+           s: SceneSizes) -> list[Piece]:
+    """Sleeve (rigid in frame i-1, from the foot along the axis ``u``, on the side away
+    from the stroke) and rod (rigid in frame i, from its origin through the whole sleeve
+    at every position of the stroke, and a little beyond)."""
+    z_lo, z_hi = offset + j.limits.lower, offset + j.limits.upper  # origin i on the axis
     sleeve = 1.5 * s.housing_length
-    sign = 1.0 if z_lo + z_hi <= 0 else -1.0  # direction from the foot to the sleeve
+    sign = 1.0 if z_lo + z_hi <= 0 else -1.0  # direction from origin i to the sleeve
     rod_length = sleeve + max(-sign * z_lo, -sign * z_hi) + 0.5 * sleeve
+    axis = np.array(j.axis, float)
     return [
         Piece(i - 1, f"joint_{i}", g.Cylinder(sleeve, s.housing_radius), _phong("sleeve"),
-              along([0, 0, 0], [0, 0, sign * sleeve])),
+              along(foot, foot + sign * sleeve * u)),
         Piece(i, "rod", g.Cylinder(rod_length, 0.7 * s.link_radius), _phong("rod"),
-              along(P, P + sign * rod_length * u)),
+              along(np.zeros(3), sign * rod_length * axis)),
     ]
 
 
