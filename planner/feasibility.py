@@ -155,7 +155,7 @@ def gravity_failure(problem: Problem) -> str:
         return ""
     g_hat = g / np.linalg.norm(g)
     rng = np.random.default_rng(0)
-    qs = rng.uniform(lim.lower, lim.upper, size=(_SAMPLES, robot.n))
+    qs = rng.uniform(*model.sampling_range(lim.lower, lim.upper), size=(_SAMPLES, robot.n))
     qs[0] = problem.start.positions
     frames = [robot.frames(q) for q in qs]
     loads = np.abs(np.array([robot.gravity(q) for q in qs]))

@@ -230,6 +230,13 @@ class RobotModel:
     def upper(self) -> np.ndarray:
         return np.array([j.limits.upper for j in self.joints])
 
+    def sampling_range(self, lower=None, upper=None) -> tuple[np.ndarray, np.ndarray]:
+        """``(lower, upper)`` (default the model's) with an infinite bound (a continuous
+        joint) replaced by -pi or pi: a finite box to sample configurations from."""
+        lo = self.lower() if lower is None else np.asarray(lower, float)
+        hi = self.upper() if upper is None else np.asarray(upper, float)
+        return np.where(np.isfinite(lo), lo, -np.pi), np.where(np.isfinite(hi), hi, np.pi)
+
     def velocity_limits(self) -> np.ndarray:
         return np.array([j.limits.velocity for j in self.joints])
 

@@ -47,13 +47,19 @@ def load_model(path: str | Path) -> RobotModel:
         InputError: the file is missing, is not YAML, or breaks a rule; the message
             names the file, the line and the key.
     """
+    from planner.io.urdf_model import urdf_model, wrapped_urdf_model  # (it uses read_tool)
+
     path = Path(path)
+    if path.suffix.lower() == ".urdf":
+        return urdf_model(path)
     data = load_yaml(path)
     file = str(path)
     root = Reader(data, file)
     if isinstance(data, dict) and "robot" in data and "joints" not in data:
         raise InputError("is a scenario file, not a robot model (a model lists 'joints')",
                          file=file)
+    if isinstance(data, dict) and "urdf" in data:
+        return wrapped_urdf_model(root, path)
     root.check_keys(_TOP_KEYS)
     name = root.text("name")
     if not name.strip():
@@ -269,10 +275,7 @@ def checked_robot(model: RobotModel) -> Robot:
             message names the joint that moves (nearly) nothing there.
     """
     robot = Robot(model)
-    lower = np.array([j.limits.lower for j in model.joints])
-    upper = np.array([j.limits.upper for j in model.joints])
-    lower, upper = np.where(np.isfinite(lower), lower, -np.pi), np.where(
-        np.isfinite(upper), upper, np.pi)  # a continuous joint: one turn
+    lower, upper = model.sampling_range()  # a continuous joint: one turn
     rng = np.random.default_rng(20261215)
     configs = [0.5 * (lower + upper)] + [rng.uniform(lower, upper)
                                          for _ in range(MASS_SAMPLES - 1)]
