@@ -3,16 +3,22 @@ says "interrupted", nothing half-written; and what a SIGKILL leaves is cleaned n
 
 Each case runs the command in a child process in which one function of a phase is
 wrapped to send the signal to its own process at that point (a real signal, delivered
-as it would be from a terminal or ``kill``), so no timing is involved.
+as it would be from a terminal or ``kill``), so no timing is involved. The last test
+sends the signal from outside, as a user does, while the live line shows IPOPT
+iterating (a solve of several seconds), and sends it again if one was missed.
 """
 
 from __future__ import annotations
 
 import os
+import pty
+import re
+import select
 import signal
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
 
 import pytest
@@ -133,3 +139,83 @@ def test_an_error_in_a_progress_callable_is_not_an_interruption(chula2):
                       collocation=CollocationOptions(intervals=10))
     with pytest.raises(ValueError, match="a broken progress display"):
         plan(problem, progress=broken)
+
+
+# --- a real signal while IPOPT iterates, as a user sends it from a terminal or kill ---
+
+ITERATING = re.compile(r"iter +0*[1-9]")  # the live line shows IPOPT past its first iterate
+
+
+def _plan_on_a_terminal(out: Path, intervals: int) -> tuple[subprocess.Popen, int]:
+    """``planner plan`` of this tree with its output on a pseudo-terminal (so that the live
+    progress line is drawn), in a session of its own; returns the child and the pty's
+    master end."""
+    master, slave = pty.openpty()
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [str(ROOT)] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
+    child = subprocess.Popen(
+        [sys.executable, "-m", "planner.cli", "plan", str(REFERENCE), "--out", str(out),
+         "--intervals", str(intervals), "--no-animation", "--no-report"],
+        stdin=subprocess.DEVNULL, stdout=slave, stderr=slave, cwd=out.parent, env=env,
+        start_new_session=True)
+    os.close(slave)
+    return child, master
+
+
+def _read(master: int, wait: float) -> str:
+    """What the child wrote on the terminal within ``wait`` seconds ('' if nothing)."""
+    ready, _, _ = select.select([master], [], [], wait)
+    if not ready:
+        return ""
+    try:
+        return os.read(master, 65536).decode("utf-8", "replace")
+    except OSError:  # EIO: the child has closed the terminal
+        return ""
+
+
+@pytest.mark.parametrize("how", ["SIGINT to the group", "SIGINT", "SIGTERM"])
+def test_a_signal_while_ipopt_iterates(how, tmp_path):
+    """Ctrl-C (SIGINT to the process group, as a terminal sends it), SIGINT to the process
+    or SIGTERM while IPOPT iterates: exit 130 / 143 and "interrupted", not a solver
+    failure; no staging folder, and the earlier result in the folder is untouched."""
+    signum = signal.SIGTERM if how == "SIGTERM" else signal.SIGINT
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    out = runs / "out"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    first = subprocess.run([sys.executable, "-m", "planner.cli", "plan", str(REFERENCE),
+                            "--out", str(out), "--intervals", "10", "--no-animation",
+                            "--quiet"], capture_output=True, text=True, timeout=300,
+                           cwd=runs, env=env)
+    assert first.returncode == 0, first.stderr
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+
+    # 400 intervals: about 30 IPOPT iterations of 0.1 s or more each
+    child, master = _plan_on_a_terminal(out, 400)
+    try:
+        shown, deadline = "", time.monotonic() + 300  # (a first run compiles its kernels)
+        while not ITERATING.search(shown) and child.poll() is None:
+            assert time.monotonic() < deadline, f"IPOPT never iterated: {shown!r}"
+            shown += _read(master, 0.5)
+        assert child.poll() is None, f"the plan ended before it was interrupted: {shown!r}"
+        sent, deadline = [], time.monotonic() + 120
+        while child.poll() is None:
+            assert time.monotonic() < deadline, f"not ended by {len(sent)} signals: {shown!r}"
+            if not sent or time.monotonic() - sent[-1] > 20:  # again if one was missed
+                if how == "SIGINT to the group":
+                    os.killpg(child.pid, signum)
+                else:
+                    os.kill(child.pid, signum)
+                sent.append(time.monotonic())
+            shown += _read(master, 0.2)
+        shown += _read(master, 0.5)
+    finally:
+        if child.poll() is None:
+            child.kill()
+        child.wait(timeout=60)
+        os.close(master)
+    assert child.returncode == 128 + int(signum), shown
+    assert f"planner: interrupted by {signal.Signals(signum).name}" in shown, shown
+    assert "no solution" not in shown and "error" not in shown, shown
+    assert [p.name for p in runs.iterdir()] == ["out"]  # no staging folder left
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before

@@ -33,7 +33,7 @@ from collections.abc import Callable
 import casadi as ca
 import numpy as np
 
-from planner import caches
+from planner import caches, interrupts
 from planner.check import MARGIN, Check
 from planner.collocation import stage as st
 from planner.collocation.bounds import PointFactors
@@ -284,7 +284,7 @@ class FatropSolve(CollocationSolve):
         num = self._numbers(scale, T_guess)
         solver = _solver(stage)
         t0 = time.perf_counter()
-        with native_output_captured([]) as printed:
+        with interrupts.noted(), native_output_captured([]) as printed:
             sol = solver(x0=np.clip(x0, num.lbx, num.ubx), p=num.p, lbx=num.lbx,
                          ubx=num.ubx, lbg=num.lbg, ubg=num.ubg)
         wall = time.perf_counter() - t0

@@ -12,7 +12,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from planner import caches
+from planner import caches, interrupts
 from planner.collocation.bounds import axis_frame
 from planner.collocation.ipopt import native_output_captured
 from planner.dynamics import tool_transform_expr
@@ -82,7 +82,7 @@ def solve_ik(robot: Robot, target: ToolTarget, reference: np.ndarray,
     starts += [rng.uniform(lower, upper) for _ in range(max(tries - 2, 0))]
     best, best_err = starts[0], np.inf
     for x0 in starts[:tries]:
-        with native_output_captured(IK_OUTPUT):
+        with interrupts.noted(), native_output_captured(IK_OUTPUT):
             sol = solver(x0=x0, p=p, lbx=lower, ubx=upper, lbg=lbg, ubg=ubg)
         del IK_OUTPUT[:-20]  # keep the last few (take_messages empties it)
         q = np.array(sol["x"]).ravel()

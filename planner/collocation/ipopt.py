@@ -22,6 +22,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from planner import interrupts
 from planner.collocation.nlp.transcription import BuiltNLP
 from planner.result import Status
 
@@ -169,6 +170,8 @@ class IterationCallback(ca.Callback):
         self.count = 0
         self.started = 0.0
         self.error: Exception | None = None
+        self.requested = False
+        self.interrupted = False
         self.construct("plc_iteration", {})
 
     def get_n_in(self):
@@ -195,6 +198,7 @@ class IterationCallback(ca.Callback):
         self.started = time.perf_counter()
         self.error: Exception | None = None
         self.requested = False
+        self.interrupted = False
         self._dual = (-1.0, 0.0)  # (when, value)
 
     def eval(self, arg):
@@ -204,7 +208,14 @@ class IterationCallback(ca.Callback):
             self.error = exc
             raise
 
+    def interrupt(self) -> None:
+        """Stop IPOPT at its next iteration (a signal came: see planner.interrupts)."""
+        self.interrupted = True
+
     def _eval(self, arg):
+        if self.interrupted:
+            self.requested = False  # an interruption, not a progress callable's stop
+            return [1]
         if self.target is None:
             return [0]
         x = np.array(arg[0]).ravel()
@@ -275,7 +286,9 @@ def run(built: BuiltNLP, start: str, args: dict, progress=None,
     t0 = time.perf_counter()
     native: list[str] = []
     try:
-        with native_output_captured(native):
+        # a signal stops IPOPT at its next iteration and is raised again after the solve
+        # (raised inside IPOPT it would become a return status: see planner.interrupts)
+        with interrupts.noted(cb.interrupt), native_output_captured(native):
             sol = solver(**args)
     finally:
         cb.target = None

@@ -53,6 +53,7 @@ import casadi as ca
 import numpy as np
 from scipy.interpolate import PPoly
 
+from planner import interrupts
 from planner.dynamics import tool_transform_expr
 from planner.errors import InputError, NoSolutionError
 from planner.jerk.margins import initial_factors, positive_bounds, tighten
@@ -267,7 +268,8 @@ class _Collocation:
                               lo_tool])
         ubg = np.concatenate([np.zeros(self.n_dyn), v, hi_q, np.tile(hi_p, self.points),
                               hi_tool])
-        sol = self.solver(x0=z0, p=scales, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        with interrupts.noted():  # a signal is not turned into a solver status
+            sol = self.solver(x0=z0, p=scales, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
         self.value = float(sol["f"])
         return np.asarray(sol["x"]).ravel(), self.solver.stats()
 

@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from planner import interrupts
 from planner.errors import InputError, NoSolutionError
 from planner.jerk.compose import compose
 from planner.jerk.margins import MARGIN, initial_factors, positive_bounds, tighten
@@ -219,7 +220,8 @@ class _Timing:
         lbx[3 * N + 3] = ubx[3 * N + 3] = 0.0
         lbx[N + 2:2 * N + 3] = 0.0  # sd >= 0 at the nodes
         lbg, ubg = self.row_bounds(bounds)
-        sol = self.solver(x0=z0, p=scale, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        with interrupts.noted():  # a signal is not turned into a solver status
+            sol = self.solver(x0=z0, p=scale, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
         stats = self.solver.stats()
         return np.asarray(sol["x"]).ravel(), stats
 
