@@ -34,11 +34,19 @@ PHASES = {
     "writing": ("planner.export.outputs", "write_csv", 1),
 }
 
+# where a signal's KeyboardInterrupt may be lost inside CasADi (an operator's bindings
+# drop it): building the NLP, and after the solve, before the files are written
+LOST_PHASES = {
+    "building": ("planner.collocation.nlp.transcription", "_build", 1),
+    "solved": ("planner.export.outputs", "write_csv", 1),
+}
+
 CHILD = """
 import importlib, os, signal, sys
 from planner.cli import main
 
 module, attr, when, signum = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+lost = sys.argv[5] == "lost"
 try:
     owner = importlib.import_module(module)
 except ImportError:  # a class inside a module
@@ -49,6 +57,14 @@ calls = [0]
 
 def wrapped(*args, **kwargs):
     calls[0] += 1
+    if calls[0] == when and lost:
+        try:  # the KeyboardInterrupt is caught, as CasADi's bindings lose it
+            os.kill(os.getpid(), signum)
+            for _ in range(10000):
+                pass
+        except KeyboardInterrupt:
+            pass
+        return original(*args, **kwargs)
     if calls[0] == when and signum == signal.SIGKILL:
         out = original(*args, **kwargs)  # the file is written, then the process dies
         os.kill(os.getpid(), signum)
@@ -57,18 +73,19 @@ def wrapped(*args, **kwargs):
     return original(*args, **kwargs)
 
 setattr(owner, attr, wrapped)
-sys.exit(main(sys.argv[5:]))
+sys.exit(main(sys.argv[6:]))
 """
 
 
-def run_child(phase: str, signum: int, out: Path, cache: Path | None = None
-              ) -> subprocess.CompletedProcess:
+def run_child(phase: str, signum: int, out: Path, cache: Path | None = None,
+              lost: bool = False) -> subprocess.CompletedProcess:
     """Run the plan in a child that sends itself ``signum`` in ``phase``; ``cache``: a
-    kernel cache folder (default: the usual one)."""
-    module, attr, when = PHASES[phase]
+    kernel cache folder (default: the usual one); ``lost``: the KeyboardInterrupt of the
+    signal is caught and dropped where it is raised (as CasADi's bindings can)."""
+    module, attr, when = (LOST_PHASES if lost else PHASES)[phase]
     argv = [sys.executable, "-c", textwrap.dedent(CHILD), module, attr, str(when),
-            str(int(signum)), "plan", str(REFERENCE), "--out", str(out), "--intervals", "10",
-            "--no-animation", "--quiet"]
+            str(int(signum)), "lost" if lost else "-", "plan", str(REFERENCE), "--out",
+            str(out), "--intervals", "10", "--no-animation", "--quiet"]
     env = dict(os.environ)
     if cache is not None:
         env["PLANNER_CACHE_DIR"] = str(cache)
@@ -90,6 +107,28 @@ def test_a_signal_at_any_phase(phase, signum, tmp_path):
     lines = run.stderr.strip().splitlines()
     assert lines == [f"planner: interrupted by {signal.Signals(signum).name}"], run.stderr
     assert list(runs.iterdir()) == []  # no output folder, no staging folder
+
+
+@pytest.mark.parametrize("phase", list(LOST_PHASES))
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_signal_whose_interrupt_was_lost_still_ends_the_plan(phase, signum, tmp_path):
+    """CasADi's Python bindings can drop the KeyboardInterrupt of a signal (an operator
+    asks its operands for their shape and clears what that raised): the signal still ends
+    the plan with 130 / 143, before the next solve or before anything is moved into place."""
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    out = runs / "out"
+    from planner.cli import main
+
+    assert main(["plan", str(REFERENCE), "--out", str(out), "--intervals", "10",
+                 "--no-animation", "--quiet"]) == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    run = run_child(phase, signum, out, lost=True)
+    assert run.returncode == 128 + int(signum), run.stderr
+    lines = run.stderr.strip().splitlines()
+    assert lines == [f"planner: interrupted by {signal.Signals(signum).name}"], run.stderr
+    assert [p.name for p in runs.iterdir()] == ["out"]
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
 
 
 def test_an_interrupted_write_keeps_the_earlier_result(tmp_path):

@@ -18,10 +18,9 @@ import os
 import signal
 import sys
 import textwrap
-import threading
 import traceback
 
-from planner import __version__
+from planner import __version__, interrupts
 from planner.errors import InputError, NoSolutionError, PlannerError
 
 EXIT_OK = 0
@@ -121,51 +120,43 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    received: list[int] = []
-    previous = _catch_signals(received)
+    with interrupts.catching() as received:
+        return _main(argv, received)
+
+
+def _interrupted(received: list[int]) -> int:
+    signum = received[-1] if received else signal.SIGINT
+    print(f"planner: interrupted by {signal.Signals(signum).name}", file=sys.stderr)
+    return 128 + int(signum)
+
+
+def _main(argv: list[str] | None, received: list[int]) -> int:
+    """Run the command; SIGINT and SIGTERM raise KeyboardInterrupt (which unwinds every
+    phase and removes a staging folder) and are noted in ``received``: a command that
+    ends otherwise after a signal (its KeyboardInterrupt was lost inside CasADi, see
+    planner.interrupts) is reported as interrupted all the same."""
     args = None
     try:
         parser = build_parser()  # (imports the subcommands: a signal may come meanwhile)
         args = parser.parse_args(argv)
-        return int(args._run(args) or 0)
+        status = int(args._run(args) or 0)
     except KeyboardInterrupt:
-        signum = received[-1] if received else signal.SIGINT
-        print(f"planner: interrupted by {signal.Signals(signum).name}", file=sys.stderr)
-        return 128 + int(signum)
+        return _interrupted(received)
     except BrokenPipeError:  # the reader stopped early (planner info MODEL | head): not an error
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())  # so that the exit's flush does not complain
         return EXIT_OK
     except Exception as exc:
+        if received:  # what a lost interruption led to
+            return _interrupted(received)
         if getattr(args, "debug", False):
             traceback.print_exc()
         status, line = describe(exc)
         print(f"planner: {line}", file=sys.stderr)
         return status
-    finally:
-        _restore_signals(previous)
-
-
-def _catch_signals(received: list[int]) -> dict:
-    """Turn SIGINT and SIGTERM into KeyboardInterrupt (which unwinds every phase and
-    removes a staging folder), noting which arrived; returns the handlers replaced."""
-    if threading.current_thread() is not threading.main_thread():
-        return {}
-
-    def handler(signum, frame):
-        received.append(signum)
-        if len(received) == 1:  # a second signal must not break off the cleaning up
-            raise KeyboardInterrupt(signal.Signals(signum).name)
-
-    previous = {}
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        previous[sig] = signal.signal(sig, handler)
-    return previous
-
-
-def _restore_signals(previous: dict) -> None:
-    for sig, old in previous.items():
-        signal.signal(sig, old)
+    if received and status < 128:  # (a command that said it was interrupted: as it said)
+        return _interrupted(received)
+    return status
 
 
 def describe(exc: Exception) -> tuple[int, str]:

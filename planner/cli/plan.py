@@ -14,6 +14,7 @@ import sys
 import time
 from pathlib import Path
 
+from planner import interrupts
 from planner.errors import InputError, NoSolutionError
 from planner.export import OUTPUT_FILES, check_output_folder, write_outputs
 from planner.export.folder import clean_stale
@@ -95,6 +96,7 @@ def _plan_and_write(args, problem, out_dir, timings, renderer) -> list[Path]:
     finally:
         compiled.COMPILE_LISTENERS.remove(progress.note)
         progress.finish()
+    interrupts.check()  # a signal lost inside CasADi ends the command here
     if not result.success:
         if getattr(args, "debug", False) and result.log:
             print(result.log, file=sys.stderr)

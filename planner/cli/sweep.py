@@ -12,10 +12,11 @@ import argparse
 import sys
 from pathlib import Path
 
+from planner import interrupts
 from planner.errors import InputError
 from planner.sweeps import SweepInterrupted, SweepProgress, read_sweep, sweep
 
-EXIT_INTERRUPTED = 130
+EXIT_INTERRUPTED = 130  # SIGINT's; 143 after SIGTERM
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -66,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
         c = stop.counts
         print(f"planner: interrupted: {c.done} of {c.total} cases are in {stop.table}; run "
               "the same command again to do the rest", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return 128 + int(interrupts.received[-1]) if interrupts.received else EXIT_INTERRUPTED
     finally:
         progress.finish()
         for client in clients:

@@ -34,6 +34,7 @@ from collections.abc import Iterable
 from contextlib import contextmanager
 from pathlib import Path
 
+from planner import interrupts
 from planner.errors import InputError
 
 INSIDE_PREFIX = ".planner-tmp-"
@@ -222,6 +223,7 @@ class Staging:
         """Move the staged files into the target; returns their final paths, sorted."""
         assert self.path is not None, "commit() outside the with block"
         names = sorted(os.listdir(self.path))
+        interrupts.check()  # a signal whose KeyboardInterrupt was lost: nothing moves
         try:
             with _signals_held():
                 try:
