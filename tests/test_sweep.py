@@ -245,6 +245,42 @@ def test_an_interrupted_sweep_resumes_with_the_missing_cases_only(tmp_path, pool
     assert again.ran == [] and again.resumed == 6
 
 
+def test_a_sweep_of_duration_has_a_column_of_its_own_and_resumes(tmp_path, pool):
+    """``duration`` is a scenario key and a result column: the varied key's column is
+    ``vary.duration`` (its name in the sweep file), the result keeps ``duration``; an
+    interrupted sweep of it resumes from its table through ``planner sweep``."""
+    write_base(tmp_path, objective="minimum_torque", duration=1.5)
+    path = write_sweep(tmp_path, {"duration": [1.2, 1.5, 1.8]})
+    out = tmp_path / "out"
+
+    def stop_after_one(c: Counts) -> None:
+        if c.done >= 1:
+            raise KeyboardInterrupt  # as Ctrl-C would, in the middle of the sweep
+
+    with pytest.raises(SweepInterrupted):
+        planner.sweep(path, out, executor=pool, in_flight=1, progress=stop_after_one)
+    header, first = _rows(out / "results.csv")
+    assert header == ["case", "vary.duration", *COLUMNS_AFTER]
+    assert len(first) == 1
+
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    run = subprocess.run([sys.executable, "-m", "planner.cli", "sweep", str(path), "--out",
+                          str(out), "--workers", "1"], capture_output=True, text=True,
+                         timeout=600, env=env, cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    assert "3 of 3 cases" in run.stdout and "1 from an earlier run" in run.stdout, run.stdout
+    header, rows = _rows(out / "results.csv")
+    assert header == ["case", "vary.duration", *COLUMNS_AFTER]
+    assert rows[0] == first[0]  # kept as it was
+    assert [r["vary.duration"] for r in rows] == ["1.2", "1.5", "1.8"]
+    for r in rows:
+        assert r["success"] == "true", r["message"]
+        assert float(r["duration"]) == pytest.approx(float(r["vary.duration"]), abs=1e-9)
+    _, parsed = read_table(out / "results.csv")  # the reader of the table's own columns
+    assert [r["duration"] for r in parsed] == pytest.approx([1.2, 1.5, 1.8], abs=1e-9)
+    assert (out / "sweep.png").is_file()
+
+
 def test_a_folder_of_another_sweep_is_refused(tmp_path, pool):
     base = write_base(tmp_path)
     path = write_sweep(tmp_path, {"payload.mass": [0.0]})

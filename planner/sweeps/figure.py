@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from planner.sweeps.spec import Sweep
+from planner.sweeps.table import key_column
 
 
 def write_figure(sweep: Sweep, rows: list[dict[str, Any]], path: Path) -> Path:
@@ -29,7 +30,7 @@ def write_figure(sweep: Sweep, rows: list[dict[str, Any]], path: Path) -> Path:
     import matplotlib.pyplot as plt
 
     keys = sweep.keys
-    values = {k: [json.loads(r[k]) for r in rows] for k in keys}
+    values = {k: [json.loads(r[key_column(k)]) for r in rows] for k in keys}
     ok = np.array([r["success"] for r in rows])
     duration = np.array([r["duration"] if r["duration"] is not None else np.nan for r in rows])
     effort = np.array([r["effort_integral"] if r["effort_integral"] is not None else np.nan

@@ -52,7 +52,7 @@ class SweepResult:
         folder: the output folder.
         table: the path of ``results.csv``.
         rows: every row of the table, parsed (see :func:`planner.sweeps.table.parse_row`),
-            in case order.
+            in case order; by column name (a varied key's column: ``key_column(key)``).
         ran: the cases this run solved, in the order they finished.
         resumed: how many rows were kept from an earlier run.
         elapsed: wall time of this run [s] (validation included).

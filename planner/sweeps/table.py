@@ -2,10 +2,13 @@
 
 Columns: ``case``, one column per varied key (its value as compact JSON), then
 ``success`` (``true``/``false``), ``status``, ``duration`` [s], ``effort_integral`` [s],
-``worst_usage`` [-], ``solve_time`` [s], ``message``. Numbers are written in full
-precision (``repr``); a quantity a failed case does not have is empty. Rows are sorted
-by case. Each write goes to a temporary file in the same folder that then replaces
-the table, so the file on disk is always a complete table, whatever stops the sweep.
+``worst_usage`` [-], ``solve_time`` [s], ``message``. A varied key's column is named by
+the dotted key, except a key that is itself one of those names (``duration``, the
+scenario's fixed duration): its column is ``vary.<key>`` (see :func:`key_column`).
+Numbers are written in full precision (``repr``); a quantity a failed case does not have
+is empty. Rows are sorted by case. Each write goes to a temporary file in the same folder
+that then replaces the table, so the file on disk is always a complete table, whatever
+stops the sweep.
 Beside it, ``sweep.json`` records what the rows were computed from (a fingerprint of
 the base scenario, its models, the mode and the overrides), so that a rerun reuses only
 rows of the same sweep.
@@ -28,8 +31,20 @@ TABLE = "results.csv"
 STAMP = "sweep.json"
 
 
+OWN_COLUMNS = ("case", *ROW_FIELDS)  # the table's columns that are not varied keys
+VARY_PREFIX = "vary."
+
+
+def key_column(key: str) -> str:
+    """The column of the varied ``key``: the dotted key, or ``vary.<key>`` when the key
+    is the name of one of the table's own columns (:data:`OWN_COLUMNS`), as a sweep of
+    ``duration`` is (``vary.duration`` is where the sweep file writes it)."""
+    return VARY_PREFIX + key if key in OWN_COLUMNS else key
+
+
 def columns(keys: tuple[str, ...] | list[str]) -> list[str]:
-    return ["case", *keys, *ROW_FIELDS]
+    """The table's header: ``case``, a column per varied key, the result columns."""
+    return ["case", *(key_column(k) for k in keys), *ROW_FIELDS]
 
 
 def format_row(index: int, values: list[str], row: dict[str, Any]) -> list[str]:
@@ -48,8 +63,9 @@ def format_row(index: int, values: list[str], row: dict[str, Any]) -> list[str]:
 
 
 def parse_row(header: list[str], cells: list[str]) -> dict[str, Any]:
-    """A row of the table as a dict: case an int, success a bool, numbers floats (None
-    when empty), the key columns as their JSON text."""
+    """A row of the table as a dict by column name (a varied key's column is
+    :func:`key_column`'s): case an int, success a bool, numbers floats (None when empty),
+    the key columns as their JSON text."""
     rec = dict(zip(header, cells, strict=True))
     out: dict[str, Any] = dict(rec)
     out["case"] = int(rec["case"])
@@ -148,5 +164,6 @@ def write_stamp(folder: Path, fingerprint: str, sweep_file: str) -> None:
     atomic_write(folder / STAMP, (json.dumps(doc, indent=2) + "\n").encode("utf-8"))
 
 
-__all__ = ["STAMP", "TABLE", "atomic_write", "columns", "format_row", "parse_row",
+__all__ = ["OWN_COLUMNS", "STAMP", "TABLE", "VARY_PREFIX", "atomic_write", "columns",
+           "key_column", "format_row", "parse_row",
            "previous_rows", "read_table", "write_stamp", "write_table"]
