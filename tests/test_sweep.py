@@ -9,6 +9,7 @@ path through the reader and the solver in this process).
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import csv
 import json
 import multiprocessing
@@ -350,6 +351,65 @@ def test_the_cli_stops_cleanly_on_ctrl_c_and_resumes(tmp_path, pool):
 
 
 # -- pieces --------------------------------------------------------------------------
+
+@pytest.fixture
+def listeners():
+    """Two servers on free local ports that are not Dask schedulers: an HTTP server (each
+    in a thread of this process) and a raw TCP socket that accepts and never answers."""
+    import http.server
+    import socket
+    import threading
+
+    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0),
+                                            http.server.SimpleHTTPRequestHandler)
+    threading.Thread(target=httpd.serve_forever, daemon=True).start()
+    mute = socket.socket()
+    mute.bind(("127.0.0.1", 0))
+    mute.listen(8)
+    accepted = []
+
+    def accept():
+        with contextlib.suppress(OSError):
+            while True:
+                accepted.append(mute.accept()[0])
+
+    threading.Thread(target=accept, daemon=True).start()
+    yield {"http": f"tcp://127.0.0.1:{httpd.server_port}",
+           "mute": f"tcp://127.0.0.1:{mute.getsockname()[1]}"}
+    httpd.shutdown()
+    httpd.server_close()
+    mute.close()
+    for conn in accepted:
+        conn.close()
+
+
+@pytest.mark.parametrize("given", ["malformed", "ipv6 unclosed", "http", "mute"])
+def test_a_scheduler_address_that_is_no_scheduler_is_an_input_error(given, tmp_path,
+                                                                    listeners):
+    """--scheduler: a malformed address, an HTTP server, a listener that never answers:
+    exit 2 within the 10 s the message names (plus the start), one line that names the
+    flag and what is allowed; no traceback, no internal error."""
+    write_base(tmp_path)
+    path = write_sweep(tmp_path, {"payload.mass": [0.0]})
+    address = {"malformed": "tcp://127.0.0.1:port", "ipv6 unclosed": "http://[::1",
+               **listeners}[given]
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    started = time.monotonic()
+    run = subprocess.run([sys.executable, "-m", "planner.cli", "sweep", str(path), "--out",
+                          str(tmp_path / "out"), "--scheduler", address],
+                         capture_output=True, text=True, timeout=120, env=env, cwd=tmp_path)
+    elapsed = time.monotonic() - started
+    assert run.returncode == 2, run.stderr
+    assert elapsed < 30, f"{elapsed:.1f} s"
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("planner: error: --scheduler: "), lines
+    assert "tcp://HOST:PORT" in lines[0]
+    if given in ("http", "mute"):
+        assert "within 10 s" in lines[0] and address in lines[0]
+    else:
+        assert f"got '{address}'" in lines[0]
+    assert not (tmp_path / "out").exists()
+
 
 def test_the_progress_bar_counts():
     c = Counts(total=10, done=4, failed=1, resumed=2, elapsed=4.0)
