@@ -164,7 +164,9 @@ def test_wrong_input_is_exit_status_2_with_a_message(tmp_path, chula2, capsys, c
 def test_a_frame_rate_that_is_not_positive_is_exit_status_2(tmp_path, chula2, capsys, fps):
     path = export(tmp_path, chula2)
     assert main(["view", str(path), "--fps", fps]) == 2
-    assert "frames per second" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert err.strip().splitlines() == [
+        f"planner: error: --fps: must be a positive number of frames per second, got {fps}"]
     assert not (path.parent / "animation.html").exists()
 
 

@@ -144,19 +144,43 @@ def test_a_fatrop_failure_is_a_failed_result_naming_its_status(chula2, monkeypat
 
 
 @pytest.mark.parametrize("scenario, extra, what", [
-    ("reference.yaml", [], "collocation.scheme trapezoidal only, got hermite_simpson"),
-    ("table_reach.yaml", ["--scheme", "trapezoidal"], "not tool targets"),
-    ("pick_and_place.yaml", ["--scheme", "trapezoidal"], "via points"),
+    ("reference.yaml", [], "fatrop supports the scheme trapezoidal only, and {file} has "
+                           "hermite_simpson (add --scheme trapezoidal, or use --solver ipopt)"),
+    ("reference.yaml", ["--scheme", "hermite_simpson"],
+     "fatrop supports --scheme trapezoidal only, got hermite_simpson (use --solver ipopt "
+     "for it)"),
+    ("table_reach.yaml", ["--scheme", "trapezoidal"],
+     "fatrop supports joint-space goals only, not tool targets, which {file} has (use "
+     "--solver ipopt)"),
+    ("pick_and_place.yaml", ["--scheme", "trapezoidal"],
+     "fatrop does not support via points, which {file} has (use --solver ipopt)"),
 ])
 def test_unsupported_options_are_input_errors(tmp_path, capsys, scenario, extra, what):
+    """The solver was chosen by the flag: the error names --solver (not the scenario key
+    collocation.solver, which the file does not set) and says what of the file clashes."""
     out = tmp_path / "out"
-    code = main(["plan", str(ROOT / "scenarios" / scenario), "--solver", "fatrop", *extra,
+    file = ROOT / "scenarios" / scenario
+    code = main(["plan", str(file), "--solver", "fatrop", *extra,
                  "--out", str(out), "--no-animation", "--no-report"])
     err = capsys.readouterr().err
     assert code == 2
-    assert "collocation.solver" in err and what in err
-    assert len(err.strip().splitlines()) == 1
+    assert err.strip().splitlines() == [
+        f"planner: error: --solver: {what.format(file=file)}"]
     assert not out.exists() or not any(out.iterdir())
+
+
+def test_an_unsupported_solver_of_the_scenario_names_its_key(tmp_path, capsys):
+    """Set in the file (and not by a flag), the error names the file and its key."""
+    text = (ROOT / "scenarios" / "pick_and_place.yaml").read_text().replace(
+        "../models/", str(ROOT / "models") + "/")
+    path = tmp_path / "p.yaml"
+    path.write_text(text.replace("collocation: {", "collocation: {solver: fatrop, "))
+    assert main(["plan", str(path), "--scheme", "trapezoidal", "--out", str(tmp_path / "o"),
+                 "--no-animation", "--no-report"]) == 2
+    err = capsys.readouterr().err
+    assert err.strip().splitlines() == [
+        f"planner: error: {path}: collocation.solver: fatrop does not support via points "
+        "(use solver ipopt)"]
 
 
 def test_the_solver_is_read_from_the_scenario(tmp_path):

@@ -66,6 +66,12 @@ def run(args: argparse.Namespace) -> int:
     problem = with_options(problem, intervals=args.intervals, scheme=args.scheme,
                            gridpoints=args.gridpoints, rate=args.rate,
                            solver=args.solver)
+    if (problem.method == "collocation" and problem.collocation.solver == "fatrop"
+            and (args.solver or args.scheme)):  # a flag's choice: the error names the flag
+        from planner.collocation.fatrop import supported
+
+        supported(problem, solver_key="--solver" if args.solver else "collocation.solver",
+                  scheme_key="--scheme" if args.scheme else "collocation.scheme")
     timings = {"load": time.perf_counter() - started}
     out_dir = Path(args.out) if args.out else Path("out") / problem.name
     clean_stale(check_output_folder(out_dir), OUTPUT_FILES)  # what killed runs left

@@ -11,6 +11,7 @@ may be ROS ``{"sec", "nanosec"}`` or seconds as a number).
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -19,6 +20,7 @@ from planner.geometry import obstacle_from_mapping
 from planner.io.model_file import load_robot
 from planner.io.scenario import load_scenario
 from planner.io.trajectory_files import JSON_FIELDS, read_trajectory_json
+from planner.options import exact
 from planner.problem import JointTarget, Problem
 from planner.robot import Robot
 from planner.trajectory import Samples
@@ -39,6 +41,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from planner.viz import write_animation
 
+    if args.fps is not None and not (math.isfinite(args.fps) and args.fps > 0):
+        raise InputError("must be a positive number of frames per second, got "
+                         f"{exact(args.fps)}", key="--fps")
     path = Path(args.trajectory)
     doc = read_trajectory_json(path)
     meta = doc["meta"]

@@ -73,22 +73,37 @@ FLAG_WORDS = {
 }
 
 
-def supported(problem: Problem) -> None:
-    """Raise :class:`~planner.errors.InputError` (key ``collocation.solver``) when
-    ``problem`` asks for something the FATROP path does not offer."""
+def supported(problem: Problem, *, solver_key: str = "collocation.solver",
+              scheme_key: str = "collocation.scheme") -> None:
+    """Raise :class:`~planner.errors.InputError` (key ``solver_key``) when ``problem``
+    asks for something the FATROP path does not offer.
+
+    ``solver_key`` and ``scheme_key`` name where the solver and the scheme were chosen:
+    the scenario's keys (the error then names the scenario file), or the command-line
+    flags (``--solver``, ``--scheme``: the error names the flag, and the scenario file
+    in its sentence)."""
     file = problem.source or None
+    flag = solver_key.startswith("--")
+    use = "use --solver ipopt" if flag else "use solver ipopt"
+    has = f", which {file} has" if flag and file else ""  # the scenario's part, for a flag
+    scheme = problem.collocation.scheme
     why = None
-    if problem.collocation.scheme not in SCHEMES:
-        why = (f"fatrop supports collocation.scheme {', '.join(SCHEMES)} only, got "
-               f"{problem.collocation.scheme} (use solver ipopt for it)")
+    if scheme not in SCHEMES:
+        allowed = ", ".join(SCHEMES)
+        if flag and not scheme_key.startswith("--"):
+            why = (f"fatrop supports the scheme {allowed} only, and "
+                   f"{file or 'the scenario'} has {scheme} (add --scheme {SCHEMES[0]}, "
+                   f"or {use})")
+        else:
+            why = f"fatrop supports {scheme_key} {allowed} only, got {scheme} ({use} for it)"
     elif problem.via:
-        why = "fatrop does not support via points (use solver ipopt)"
+        why = f"fatrop does not support via points{has} ({use})"
     elif not isinstance(problem.goal, JointTarget):
-        why = "fatrop supports joint-space goals only, not tool targets (use solver ipopt)"
+        why = f"fatrop supports joint-space goals only, not tool targets{has} ({use})"
     elif problem.obstacles:
-        why = "fatrop does not support obstacles (use solver ipopt)"
+        why = f"fatrop does not support obstacles{has} ({use})"
     if why:
-        raise InputError(why, file=file, key="collocation.solver")
+        raise InputError(why, file=None if flag else file, key=solver_key)
 
 
 def status_text(stats: dict) -> str:
