@@ -236,3 +236,23 @@ def test_compiling_is_shown_with_its_running_time(chula2, tmp_path, monkeypatch)
     assert term.getvalue().startswith(f"\r{seen[0]}: 0 s")
     progress.finish()
     assert term.getvalue().endswith("\r")
+
+
+@pytest.mark.parametrize("written, meant", [
+    ("centre: [0.5, 0.3, 0.4], radius: 0.1", "center"),
+    ("center: [0.5, 0.3, 0.4], raduis: 0.1", "radius"),
+    ("center: [0.5, 0.3, 0.4], radius: 0.1, normall: [0, 0, 1]", "normal"),  # another kind's
+])
+def test_a_misspelt_obstacle_key_gets_a_did_you_mean(written, meant, tmp_path, capsys):
+    path = tmp_path / "obstacle.yaml"
+    path.write_text(f"robot: {CHULA2}\n"
+                    "start: {positions: [0, 0, 0, 0, 0]}\n"
+                    "goal: {positions: [1.5, -1.0, -0.15, 1.0, 0.5]}\n"
+                    "obstacles:\n"
+                    f"  - {{{written}}}\n")
+    wrong = {"center": "centre", "radius": "raduis", "normal": "normall"}[meant]
+    column = written.index(wrong) + 6  # 1-based, after '  - {'
+    assert main(["check", str(path)]) == 2
+    assert capsys.readouterr().err.strip().splitlines() == [
+        f"planner: error: {path}:5:{column}: obstacles[0].{wrong}: unknown key for a sphere; "
+        f"did you mean '{meant}'? (allowed: center, radius, name)"]

@@ -86,6 +86,32 @@ def test_zip_pairs_the_values(tmp_path):
         == [(GOALS[0], 1.0), (GOALS[1], 0.8)]
 
 
+def test_a_sweep_that_names_itself_or_another_sweep_is_told_so(tmp_path, capsys):
+    """A sweep file is not a scenario: naming itself (or another sweep file) as the base
+    is said in those words by planner sweep and planner check, not as an unknown key."""
+    write_base(tmp_path)
+    selfish = write_sweep(tmp_path, {"payload.mass": [0.0, 0.5]}, name="selfish",
+                          scenario="selfish.yaml")
+    chained = write_sweep(tmp_path, {"payload.mass": [0.0]}, name="chained",
+                          scenario="selfish.yaml")
+    told = {selfish: "scenario: names this sweep file itself; a sweep file is not a scenario",
+            chained: "scenario: 'selfish.yaml' is a sweep file, not a scenario"}
+    for path, what in told.items():
+        for argv in (["sweep", str(path), "--out", str(tmp_path / "out")],
+                     ["check", str(path)]):
+            assert main(argv) == 2
+            lines = capsys.readouterr().err.strip().splitlines()
+            assert len(lines) == 1 and lines[0].startswith(f"planner: error: {path}:1:"), lines
+            assert what in lines[0] and "unknown key" not in lines[0], lines[0]
+            assert "name the base scenario file" in lines[0]
+    assert not (tmp_path / "out").exists()
+    good = write_sweep(tmp_path, {"payload.mass": [0.0, 0.5]})
+    assert main(["check", str(good)]) == 0
+    assert capsys.readouterr().out.strip() == (
+        f"ok: {good}: sweep 'grid' of the scenario {tmp_path / 'base.yaml'}: 2 cases "
+        "(product of payload.mass)")
+
+
 @pytest.mark.parametrize("vary, mode, expect", [
     ({"payload.mass": [0.0, 1.0], "limits.effort_scale": [1.0]}, "zip", "mode: mode zip"),
     ({"payload.mass": []}, None, "vary.payload.mass: must list at least one value"),

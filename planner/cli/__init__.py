@@ -31,7 +31,7 @@ EXIT_INTERNAL = 1
 # (command word, module in this package, one-line help)
 COMMANDS = (
     ("plan", "plan", "solve a scenario and write its trajectory files"),
-    ("check", "check", "validate a model or scenario file without solving"),
+    ("check", "check", "validate model, scenario or sweep files without solving"),
     ("info", "info", "print a model's DH table, limits and inertias"),
     ("view", "view", "write an offline HTML animation of an exported trajectory"),
     ("export-c", "export_c", "write C code of a model's rnea, fk and mass matrix"),
@@ -48,10 +48,10 @@ DETAILS = {
              "exit status 3 when the problem has no solution, with the reason.",
              "planner plan scenarios/reference.yaml --out out/reference",
              "solve the default scenario; then open out/reference/animation.html"),
-    "check": ("Validate model or scenario files without solving: each good file gets an "
-              "'ok' line, each wrong one file:line:column: key: what is wrong; every file "
-              "is checked. A scenario is also checked for a tool target out of reach and "
-              "for failures known before solving.",
+    "check": ("Validate model, scenario or sweep files without solving: each good file "
+              "gets an 'ok' line, each wrong one file:line:column: key: what is wrong; "
+              "every file is checked. A scenario is also checked for a tool target out of "
+              "reach and for failures known before solving; a sweep, every case of it.",
               "planner check scenarios/reference.yaml models/chula2.yaml",
               "check a scenario and a model file"),
     "info": ("Print a robot model as tables: its DH parameters, joint limits and link "

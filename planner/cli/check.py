@@ -1,8 +1,10 @@
-"""``planner check FILE...``: validate model or scenario files without solving.
+"""``planner check FILE...``: validate model, scenario or sweep files without solving.
 
 A file with a ``joints`` list is read as a robot model, one with a ``robot`` key as a
-scenario. A scenario is also checked for what can be told without solving: a tool
-target out of the arm's reach, or a motion the limits cannot allow (exit status 3).
+scenario, one with ``vary`` (and no ``robot``) as a sweep, each of its cases read as
+``planner sweep`` reads them. A scenario is also checked for what can be told without
+solving: a tool target out of the arm's reach, or a motion the limits cannot allow (exit
+status 3).
 Every file is checked, each with its own line; the exit status is 2 when any file is
 wrong, else 3 when any has no solution, else 0.
 """
@@ -10,6 +12,7 @@ wrong, else 3 when any has no solution, else 0.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import traceback
 from pathlib import Path
@@ -26,7 +29,8 @@ from planner.problem import ToolTarget
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("files", nargs="+", metavar="FILE", help="model or scenario file (YAML)")
+    parser.add_argument("files", nargs="+", metavar="FILE",
+                        help="model, scenario or sweep file (YAML)")
     parser.add_argument("--quiet", "-q", action="store_true", help="print nothing but errors")
 
 
@@ -73,9 +77,18 @@ def check_file(path: Path) -> tuple[str, str]:
         shapes = model_link_shapes(model)
         return (f"ok: {path}: model '{model.name}' with {model.n} joints ({joints}), "
                 f"{len(shapes)} collision shapes ({_shape_summary(shapes)})"), ""
+    if isinstance(data, dict) and "vary" in data and "robot" not in data:
+        from planner.sweeps import read_sweep, validate_cases
+
+        sweep = read_sweep(path)
+        validate_cases(sweep)
+        base = os.path.normpath(sweep.scenario)
+        return (f"ok: {path}: sweep '{sweep.name}' of the scenario {base}: "
+                f"{sweep.size} cases ({sweep.mode} of {', '.join(sweep.keys)})"), ""
     if not is_scenario(data):
-        raise InputError("is neither a robot model (it would list 'joints') nor a scenario "
-                         "(it would name its 'robot')", file=str(path))
+        raise InputError("is neither a robot model (it would list 'joints'), a scenario "
+                         "(it would name its 'robot') nor a sweep (it would name its "
+                         "'scenario' and what to 'vary')", file=str(path))
     problem = read_scenario(data, path)
     if problem.method == "collocation":  # what plan refuses as input comes first
         from planner.collocation.validate import validate

@@ -20,6 +20,7 @@ sphere is the capsule whose two end points coincide.
 
 from __future__ import annotations
 
+import difflib
 import math
 from dataclasses import dataclass
 
@@ -297,8 +298,15 @@ def obstacle_from_mapping(data, key: str = "obstacle") -> Obstacle:
     allowed = _OBSTACLE_KEYS[kind]
     unknown = sorted(fields - set(allowed))
     if unknown:
-        raise InputError(f"unknown key for a {kind} (allowed: {', '.join(allowed)}, name)",
-                         key=f"{key}.{unknown[0]}")
+        wrong = str(unknown[0])
+        # a near miss of this kind's keys first, then of any kind's ('centre', 'normall')
+        every = [k for keys in _OBSTACLE_KEYS.values() for k in keys]
+        close = (difflib.get_close_matches(wrong, [*allowed, "name"], n=1, cutoff=0.6)
+                 or difflib.get_close_matches(wrong, list(dict.fromkeys(every)), n=1,
+                                              cutoff=0.6))
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        raise InputError(f"unknown key for a {kind}{hint} (allowed: {', '.join(allowed)}, "
+                         "name)", key=f"{key}.{wrong}")
     required = {"box": ("center", "size")}.get(kind, allowed)
     for k in required:
         if k not in data:

@@ -182,6 +182,9 @@ def read_sweep(path: str | Path, overrides: Mapping[str, Any] | None = None) -> 
     if not scenario.is_file():
         root.error(f"scenario file '{ref}' not found (looked for {scenario.resolve()})",
                    "scenario")
+    if scenario.resolve() == path.resolve():
+        root.error("names this sweep file itself; a sweep file is not a scenario: name the "
+                   "base scenario file (robot, start, goal, ...) the cases vary", "scenario")
     mode = root.text("mode", "product", choices=MODES)
     name = root.text("name", path.stem)
     if not name.strip() or name in (".", "..") or any(c in name for c in "/\\\0\n"):
@@ -209,6 +212,9 @@ def read_sweep(path: str | Path, overrides: Mapping[str, Any] | None = None) -> 
     base = load_yaml(scenario)
     if not isinstance(base, dict):
         raise InputError("must be a mapping of scenario keys", file=str(scenario))
+    if "vary" in base and "robot" not in base:
+        root.error(f"'{ref}' is a sweep file, not a scenario: name the base scenario file "
+                   "(robot, start, goal, ...) the cases vary", "scenario")
     sweep = Sweep(path=path, name=name, scenario=scenario, base=base, keys=tuple(keys),
                   values=values, mode=mode, overrides=dict(overrides or {}), _lines=lines)
     if sweep.size > MAX_CASES:
