@@ -38,18 +38,19 @@ class Method:
     Args:
         name: the scenario's ``method`` word.
         solve: ``(problem, *, progress) -> PlanResult``.
-        supports: ``(problem) -> [(key, reason)]``, empty when it can plan all of it.
+        supports: ``(problem, **keys) -> [(key, reason)]``, empty when it can plan all of
+            it; ``keys`` may rename the keys a choice came from (a command-line flag).
     """
 
     def __init__(self, name: str, solve: Callable[..., PlanResult],
-                 supports: Callable[[Problem], list[Refusal]]) -> None:
+                 supports: Callable[..., list[Refusal]]) -> None:
         self.name = name
         self._solve = solve
         self._supports = supports
 
-    def supports(self, problem: Problem) -> list[Refusal]:
+    def supports(self, problem: Problem, **keys: str) -> list[Refusal]:
         """What of ``problem`` this method cannot honour: ``[(key, reason)]``."""
-        return self._supports(problem)
+        return self._supports(problem, **keys)
 
     def __call__(self, problem: Problem, *,
                  progress: Callable[[dict], None] | None = None) -> PlanResult:
@@ -64,29 +65,44 @@ class Method:
 FATROP_SCHEMES = ("trapezoidal",)
 
 
-def fatrop_refusals(problem: Problem) -> list[Refusal]:
-    """What the stage form solved by FATROP does not offer (use solver ipopt for it)."""
+def fatrop_refusals(problem: Problem, *, solver_key: str = "collocation.solver",
+                    scheme_key: str = "collocation.scheme") -> list[Refusal]:
+    """What the stage form solved by FATROP does not offer.
+
+    ``solver_key`` and ``scheme_key`` name where the solver and the scheme were chosen:
+    the scenario's keys, or the command-line flags (``--solver``, ``--scheme``: the
+    reasons then name the flag, and the scenario file in their sentence)."""
     from planner.constraints import active
 
-    key, out = "collocation.solver", []
-    if problem.collocation.scheme not in FATROP_SCHEMES:
-        out.append((key, f"fatrop supports collocation.scheme {', '.join(FATROP_SCHEMES)} "
-                         f"only, got {problem.collocation.scheme} (use solver ipopt for it)"))
+    file = problem.source or None
+    flag = solver_key.startswith("--")
+    use = "use --solver ipopt" if flag else "use solver ipopt"
+    has = f", which {file} has" if flag and file else ""  # the scenario's part, for a flag
+    scheme, out = problem.collocation.scheme, []
+    if scheme not in FATROP_SCHEMES:
+        allowed = ", ".join(FATROP_SCHEMES)
+        if flag and not scheme_key.startswith("--"):
+            out.append((solver_key, f"fatrop supports the scheme {allowed} only, and "
+                                    f"{file or 'the scenario'} has {scheme} (add --scheme "
+                                    f"{FATROP_SCHEMES[0]}, or {use})"))
+        else:
+            out.append((solver_key, f"fatrop supports {scheme_key} {allowed} only, got "
+                                    f"{scheme} ({use} for it)"))
     if problem.via:
-        out.append((key, "fatrop does not support via points (use solver ipopt)"))
+        out.append((solver_key, f"fatrop does not support via points{has} ({use})"))
     if not isinstance(problem.goal, JointTarget):
-        out.append((key, "fatrop supports joint-space goals only, not tool targets "
-                         "(use solver ipopt)"))
+        out.append((solver_key, f"fatrop supports joint-space goals only, not tool "
+                                f"targets{has} ({use})"))
     if problem.obstacles:
-        out.append((key, "fatrop does not support obstacles (use solver ipopt)"))
+        out.append((solver_key, f"fatrop does not support obstacles{has} ({use})"))
     for c in active(problem):
-        out.append((key, f"fatrop does not support {c.key or c.name} (use solver ipopt)"))
+        out.append((solver_key, f"fatrop does not support {c.key or c.name}{has} ({use})"))
     return out
 
 
-def collocation_refusals(problem: Problem) -> list[Refusal]:
+def collocation_refusals(problem: Problem, **keys: str) -> list[Refusal]:
     if problem.collocation.solver == "fatrop":
-        return fatrop_refusals(problem)
+        return fatrop_refusals(problem, **keys)
     return []
 
 
@@ -131,7 +147,7 @@ def jerk_retime_refusals(problem: Problem) -> list[Refusal]:
     return out
 
 
-def retime_refusals(problem: Problem) -> list[Refusal]:
+def retime_refusals(problem: Problem, **keys: str) -> list[Refusal]:
     if problem.limits.has_rates:
         return jerk_retime_refusals(problem)
     return []
@@ -161,18 +177,22 @@ def select(problem: Problem) -> Method:
     return METHODS[problem.method]
 
 
-def refusals(problem: Problem) -> list[Refusal]:
-    """What of ``problem`` its method cannot honour: ``[(key, reason)]``."""
-    return select(problem).supports(problem)
+def refusals(problem: Problem, **keys: str) -> list[Refusal]:
+    """What of ``problem`` its method cannot honour: ``[(key, reason)]`` (``keys``: as
+    :func:`fatrop_refusals` takes them)."""
+    return select(problem).supports(problem, **keys)
 
 
-def check_supported(problem: Problem) -> None:
+def check_supported(problem: Problem, **keys: str) -> None:
     """Raise :class:`~planner.errors.InputError` naming the first key (and every reason)
-    when ``problem``'s method cannot honour all of it."""
-    wrong = refusals(problem)
+    when ``problem``'s method cannot honour all of it; a key that is a command-line flag
+    (``--solver``) is reported without the scenario file."""
+    wrong = refusals(problem, **keys)
     if wrong:
+        key = wrong[0][0]
         reasons = "; ".join(dict.fromkeys(reason for _, reason in wrong))
-        raise InputError(reasons, file=problem.source or None, key=wrong[0][0])
+        raise InputError(reasons, file=None if key.startswith("--") else problem.source or None,
+                         key=key)
 
 
 __all__ = ["METHODS", "Method", "check_supported", "fatrop_refusals", "jerk_retime_refusals",

@@ -9,6 +9,7 @@ path through the reader and the solver in this process).
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import csv
 import json
 import multiprocessing
@@ -83,6 +84,32 @@ def test_zip_pairs_the_values(tmp_path):
     cases = read_sweep(path).cases()
     assert [(c.values["goal.positions"], c.values["limits.effort_scale"]) for c in cases] \
         == [(GOALS[0], 1.0), (GOALS[1], 0.8)]
+
+
+def test_a_sweep_that_names_itself_or_another_sweep_is_told_so(tmp_path, capsys):
+    """A sweep file is not a scenario: naming itself (or another sweep file) as the base
+    is said in those words by planner sweep and planner check, not as an unknown key."""
+    write_base(tmp_path)
+    selfish = write_sweep(tmp_path, {"payload.mass": [0.0, 0.5]}, name="selfish",
+                          scenario="selfish.yaml")
+    chained = write_sweep(tmp_path, {"payload.mass": [0.0]}, name="chained",
+                          scenario="selfish.yaml")
+    told = {selfish: "scenario: names this sweep file itself; a sweep file is not a scenario",
+            chained: "scenario: 'selfish.yaml' is a sweep file, not a scenario"}
+    for path, what in told.items():
+        for argv in (["sweep", str(path), "--out", str(tmp_path / "out")],
+                     ["check", str(path)]):
+            assert main(argv) == 2
+            lines = capsys.readouterr().err.strip().splitlines()
+            assert len(lines) == 1 and lines[0].startswith(f"planner: error: {path}:1:"), lines
+            assert what in lines[0] and "unknown key" not in lines[0], lines[0]
+            assert "name the base scenario file" in lines[0]
+    assert not (tmp_path / "out").exists()
+    good = write_sweep(tmp_path, {"payload.mass": [0.0, 0.5]})
+    assert main(["check", str(good)]) == 0
+    assert capsys.readouterr().out.strip() == (
+        f"ok: {good}: sweep 'grid' of the scenario {tmp_path / 'base.yaml'}: 2 cases "
+        "(product of payload.mass)")
 
 
 @pytest.mark.parametrize("vary, mode, expect", [
@@ -245,6 +272,42 @@ def test_an_interrupted_sweep_resumes_with_the_missing_cases_only(tmp_path, pool
     assert again.ran == [] and again.resumed == 6
 
 
+def test_a_sweep_of_duration_has_a_column_of_its_own_and_resumes(tmp_path, pool):
+    """``duration`` is a scenario key and a result column: the varied key's column is
+    ``vary.duration`` (its name in the sweep file), the result keeps ``duration``; an
+    interrupted sweep of it resumes from its table through ``planner sweep``."""
+    write_base(tmp_path, objective="minimum_torque", duration=1.5)
+    path = write_sweep(tmp_path, {"duration": [1.2, 1.5, 1.8]})
+    out = tmp_path / "out"
+
+    def stop_after_one(c: Counts) -> None:
+        if c.done >= 1:
+            raise KeyboardInterrupt  # as Ctrl-C would, in the middle of the sweep
+
+    with pytest.raises(SweepInterrupted):
+        planner.sweep(path, out, executor=pool, in_flight=1, progress=stop_after_one)
+    header, first = _rows(out / "results.csv")
+    assert header == ["case", "vary.duration", *COLUMNS_AFTER]
+    assert len(first) == 1
+
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    run = subprocess.run([sys.executable, "-m", "planner.cli", "sweep", str(path), "--out",
+                          str(out), "--workers", "1"], capture_output=True, text=True,
+                         timeout=600, env=env, cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    assert "3 of 3 cases" in run.stdout and "1 from an earlier run" in run.stdout, run.stdout
+    header, rows = _rows(out / "results.csv")
+    assert header == ["case", "vary.duration", *COLUMNS_AFTER]
+    assert rows[0] == first[0]  # kept as it was
+    assert [r["vary.duration"] for r in rows] == ["1.2", "1.5", "1.8"]
+    for r in rows:
+        assert r["success"] == "true", r["message"]
+        assert float(r["duration"]) == pytest.approx(float(r["vary.duration"]), abs=1e-9)
+    _, parsed = read_table(out / "results.csv")  # the reader of the table's own columns
+    assert [r["duration"] for r in parsed] == pytest.approx([1.2, 1.5, 1.8], abs=1e-9)
+    assert (out / "sweep.png").is_file()
+
+
 def test_a_folder_of_another_sweep_is_refused(tmp_path, pool):
     base = write_base(tmp_path)
     path = write_sweep(tmp_path, {"payload.mass": [0.0]})
@@ -314,6 +377,65 @@ def test_the_cli_stops_cleanly_on_ctrl_c_and_resumes(tmp_path, pool):
 
 
 # -- pieces --------------------------------------------------------------------------
+
+@pytest.fixture
+def listeners():
+    """Two servers on free local ports that are not Dask schedulers: an HTTP server (each
+    in a thread of this process) and a raw TCP socket that accepts and never answers."""
+    import http.server
+    import socket
+    import threading
+
+    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0),
+                                            http.server.SimpleHTTPRequestHandler)
+    threading.Thread(target=httpd.serve_forever, daemon=True).start()
+    mute = socket.socket()
+    mute.bind(("127.0.0.1", 0))
+    mute.listen(8)
+    accepted = []
+
+    def accept():
+        with contextlib.suppress(OSError):
+            while True:
+                accepted.append(mute.accept()[0])
+
+    threading.Thread(target=accept, daemon=True).start()
+    yield {"http": f"tcp://127.0.0.1:{httpd.server_port}",
+           "mute": f"tcp://127.0.0.1:{mute.getsockname()[1]}"}
+    httpd.shutdown()
+    httpd.server_close()
+    mute.close()
+    for conn in accepted:
+        conn.close()
+
+
+@pytest.mark.parametrize("given", ["malformed", "ipv6 unclosed", "http", "mute"])
+def test_a_scheduler_address_that_is_no_scheduler_is_an_input_error(given, tmp_path,
+                                                                    listeners):
+    """--scheduler: a malformed address, an HTTP server, a listener that never answers:
+    exit 2 within the 10 s the message names (plus the start), one line that names the
+    flag and what is allowed; no traceback, no internal error."""
+    write_base(tmp_path)
+    path = write_sweep(tmp_path, {"payload.mass": [0.0]})
+    address = {"malformed": "tcp://127.0.0.1:port", "ipv6 unclosed": "http://[::1",
+               **listeners}[given]
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    started = time.monotonic()
+    run = subprocess.run([sys.executable, "-m", "planner.cli", "sweep", str(path), "--out",
+                          str(tmp_path / "out"), "--scheduler", address],
+                         capture_output=True, text=True, timeout=120, env=env, cwd=tmp_path)
+    elapsed = time.monotonic() - started
+    assert run.returncode == 2, run.stderr
+    assert elapsed < 30, f"{elapsed:.1f} s"
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("planner: error: --scheduler: "), lines
+    assert "tcp://HOST:PORT" in lines[0]
+    if given in ("http", "mute"):
+        assert "within 10 s" in lines[0] and address in lines[0]
+    else:
+        assert f"got '{address}'" in lines[0]
+    assert not (tmp_path / "out").exists()
+
 
 def test_the_progress_bar_counts():
     c = Counts(total=10, done=4, failed=1, resumed=2, elapsed=4.0)

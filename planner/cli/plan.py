@@ -14,6 +14,7 @@ import sys
 import time
 from pathlib import Path
 
+from planner import interrupts
 from planner.errors import InputError, NoSolutionError
 from planner.export import OUTPUT_FILES, check_output_folder, write_outputs
 from planner.export.folder import clean_stale
@@ -65,6 +66,13 @@ def run(args: argparse.Namespace) -> int:
     problem = with_options(problem, intervals=args.intervals, scheme=args.scheme,
                            gridpoints=args.gridpoints, rate=args.rate,
                            solver=args.solver)
+    if (problem.method == "collocation" and problem.collocation.solver == "fatrop"
+            and (args.solver or args.scheme)):  # a flag's choice: the error names the flag
+        from planner.methods import check_supported
+
+        check_supported(problem,
+                        solver_key="--solver" if args.solver else "collocation.solver",
+                        scheme_key="--scheme" if args.scheme else "collocation.scheme")
     timings = {"load": time.perf_counter() - started}
     out_dir = Path(args.out) if args.out else Path("out") / problem.name
     clean_stale(check_output_folder(out_dir), OUTPUT_FILES)  # what killed runs left
@@ -95,6 +103,7 @@ def _plan_and_write(args, problem, out_dir, timings, renderer) -> list[Path]:
     finally:
         compiled.COMPILE_LISTENERS.remove(progress.note)
         progress.finish()
+    interrupts.check()  # a signal lost inside CasADi ends the command here
     if not result.success:
         if getattr(args, "debug", False) and result.log:
             print(result.log, file=sys.stderr)
