@@ -153,11 +153,16 @@ def test_a_fatrop_failure_is_a_failed_result_naming_its_status(chula2, monkeypat
      "fatrop supports joint-space goals only, not tool targets, which {file} has (use "
      "--solver ipopt)"),
     ("pick_and_place.yaml", ["--scheme", "trapezoidal"],
-     "fatrop does not support via points, which {file} has (use --solver ipopt)"),
+     "fatrop does not support via points, which {file} has (use --solver ipopt); fatrop "
+     "supports joint-space goals only, not tool targets, which {file} has (use --solver "
+     "ipopt); fatrop does not support obstacles, which {file} has (use --solver ipopt)"),
+    ("reference_jerk.yaml", ["--scheme", "trapezoidal"],
+     "fatrop does not support limits.jerk, which {file} has (use --solver ipopt)"),
 ])
 def test_unsupported_options_are_input_errors(tmp_path, capsys, scenario, extra, what):
     """The solver was chosen by the flag: the error names --solver (not the scenario key
-    collocation.solver, which the file does not set) and says what of the file clashes."""
+    collocation.solver, which the file does not set) and says everything of the file that
+    clashes."""
     out = tmp_path / "out"
     file = ROOT / "scenarios" / scenario
     code = main(["plan", str(file), "--solver", "fatrop", *extra,
@@ -180,7 +185,8 @@ def test_an_unsupported_solver_of_the_scenario_names_its_key(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.strip().splitlines() == [
         f"planner: error: {path}: collocation.solver: fatrop does not support via points "
-        "(use solver ipopt)"]
+        "(use solver ipopt); fatrop supports joint-space goals only, not tool targets (use "
+        "solver ipopt); fatrop does not support obstacles (use solver ipopt)"]
 
 
 def test_the_solver_is_read_from_the_scenario(tmp_path):
