@@ -89,6 +89,7 @@ NOT_CACHES = {
     ("caches.py", "_CACHES"): "the registry of the caches themselves",
     ("check/kinds/base.py", "_REGISTRY"): "the check kinds, one per kind, made on import",
     ("constraints/base.py", "_CONSTRAINTS"): "the constraints, one per kind, made on import",
+    ("interrupts.py", "received"): "the signals a solve held, cleared when they are raised",
     ("collocation/nlp/compiled.py", "COMPILE_LISTENERS"): "displays told of compilations",
     ("collocation/ipopt.py", "_LOG_DIR"): "the IPOPT log folder: made once, removed at exit",
     ("sweeps/worker.py", "_PRIVATE"): "the worker's folder: made once, removed at exit",

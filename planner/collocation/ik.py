@@ -65,8 +65,10 @@ def solve_ik(robot: Robot, target: ToolTarget, reference: np.ndarray,
             points in the ranges).
 
     Returns:
-        (q, error): the best joint positions found, shape (n,), and their distance from
-        the target [m] (with the axis: plus the norm of the axis error).
+        (q, error): of the solutions that reach the target (error below 1e-8), the one
+        nearest the reference (scaled by the ranges); else the one nearest the target;
+        shape (n,), and its distance from the target [m] (with the axis: plus the norm
+        of the axis error).
     """
     with_axis = target.axis is not None
     solver = _ik_solver(robot.model, with_axis)
@@ -80,18 +82,25 @@ def solve_ik(robot: Robot, target: ToolTarget, reference: np.ndarray,
     rng = np.random.default_rng(12345)
     starts = [np.clip(reference, lower, upper), 0.5 * (lower + upper)]
     starts += [rng.uniform(lower, upper) for _ in range(max(tries - 2, 0))]
-    best, best_err = starts[0], np.inf
+    nearest = None  # (distance from the reference, q, error) of a solution that reaches
+    closest = (np.inf, starts[0])  # (error, q) of the best try otherwise
     for x0 in starts[:tries]:
         with interrupts.noted(), native_output_captured(IK_OUTPUT):
             sol = solver(x0=x0, p=p, lbx=lower, ubx=upper, lbg=lbg, ubg=ubg)
         del IK_OUTPUT[:-20]  # keep the last few (take_messages empties it)
         q = np.array(sol["x"]).ravel()
         err = ik_error(robot, q, target)
-        if err < best_err - 1e-12:
-            best, best_err = q, err
+        # Every start is tried: from a reference on a singularity (an elbow straight) one
+        # solve may end on either branch by round-off; the nearest solution does not.
         if solver.stats()["success"] and err < 1e-8:
-            break
-    return best, best_err
+            far = float(np.sum(((q - reference) / scale) ** 2))
+            if nearest is None or far < nearest[0] - 1e-12:
+                nearest = (far, q, err)
+        elif err < closest[0]:
+            closest = (err, q)
+    if nearest is not None:
+        return nearest[1], nearest[2]
+    return closest[1], closest[0]
 
 
 def ik_error(robot: Robot, q: np.ndarray, target: ToolTarget) -> float:
