@@ -90,22 +90,24 @@ def _number(value, default: float | None = None) -> float | None:
 def _spatial(inertial) -> tuple[float, np.ndarray, np.ndarray]:
     """(mass, com (3,), inertia about the com (3, 3)) of a link's ``<inertial>``, in the
     link frame."""
-    if inertial is None or not inertial.mass:
+    if inertial is None:
         return 0.0, np.zeros(3), np.zeros((3, 3))
+    # (a massless link may still have rotational inertia, a rotor's: Pinocchio keeps it)
     T = np.eye(4) if inertial.origin is None else np.asarray(inertial.origin, float)
     I = np.zeros((3, 3)) if inertial.inertia is None else np.asarray(inertial.inertia, float)  # noqa: E741
     R = T[:3, :3]
-    return float(inertial.mass), T[:3, 3].copy(), R @ I @ R.T
+    return float(inertial.mass or 0.0), T[:3, 3].copy(), R @ I @ R.T
 
 
 def combine(parts: list[tuple[float, np.ndarray, np.ndarray]]
             ) -> tuple[float, np.ndarray, np.ndarray]:
     """The mass [kg], centre of mass [m] and inertia about it [kg m^2] of rigidly joined
     bodies, each given as (mass, com, inertia about its com) in one frame (parallel
-    axis theorem)."""
+    axis theorem). Massless bodies add their inertia as it is (the centre of mass of a
+    massless whole is the origin)."""
     mass = sum(m for m, _, _ in parts)
     if mass <= 0:
-        return 0.0, np.zeros(3), np.zeros((3, 3))
+        return 0.0, np.zeros(3), sum((inertia for _, _, inertia in parts), np.zeros((3, 3)))
     com = sum(m * c for m, c, _ in parts) / mass
     inertia = np.zeros((3, 3))
     for m, c, I in parts:  # noqa: E741
