@@ -35,7 +35,8 @@ COMMANDS = (
     ("info", "info", "print a model's DH table, limits and inertias"),
     ("view", "view", "write an offline HTML animation of an exported trajectory"),
     ("export-c", "export_c", "write C code of a model's rnea, fk and mass matrix"),
-    ("sweep", "sweep", "plan a scenario over a grid of values and tabulate the results"),
+    ("export-urdf", "export_urdf", "write a model as a URDF (for ROS, RViz, Pinocchio)"),
+    ("sweep", "sweep", "plan a scenario over a grid of values, tabulate the results"),
 )
 
 # What each command word does, in a few lines, and one example (from the repository root),
@@ -67,6 +68,13 @@ DETAILS = {
                  "kinematics, mass matrix and gravity, for an arm's controller.",
                  "planner export-c models/chula2.yaml --out out/chula2-c",
                  "write chula2_dynamics.c and chula2_dynamics.h into out/chula2-c/"),
+    "export-urdf": ("Write any model (a DH table, a URDF, a model file wrapping one) as a "
+                    "URDF whose leaf link 'tool' is the tool frame, with the joint limits, "
+                    "friction and link inertias, to load in ROS, RViz, MoveIt or Pinocchio. "
+                    "What URDF cannot hold (armature, acceleration limits, the approach "
+                    "axis) is noted.",
+                    "planner export-urdf models/chula2.yaml --out out/chula2.urdf",
+                    "write out/chula2.urdf"),
     "sweep": ("Plan one scenario over a grid of values (a sweep file names the base scenario "
               "and the keys to vary) on local worker processes or a Dask cluster "
               "(--scheduler tcp://HOST:PORT), and write results.csv (one row per case) and "
@@ -100,8 +108,21 @@ def _command_texts(word: str, help_text: str) -> tuple[str, str]:
     return description, epilog
 
 
+class _Formatter(argparse.RawDescriptionHelpFormatter):
+    """Measures the command words with their indentation: Python 3.11's argparse measures
+    them without it, so the longest word (export-urdf) would wrap onto a line of its own
+    in ``planner --help``."""
+
+    def add_argument(self, action: argparse.Action) -> None:
+        super().add_argument(action)
+        if action.help is not argparse.SUPPRESS:
+            for sub in self._iter_indented_subactions(action):  # (indents while it yields)
+                width = len(self._format_action_invocation(sub)) + self._current_indent
+                self._action_max_length = max(self._action_max_length, width)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    formatter = argparse.RawDescriptionHelpFormatter
+    formatter = _Formatter
     parser = argparse.ArgumentParser(prog="planner", description=DESCRIPTION, epilog=EPILOG,
                                      formatter_class=formatter)
     parser.add_argument("--version", action="version", version=f"planner {__version__}")
