@@ -230,6 +230,11 @@ class RobotModel:
     def upper(self) -> np.ndarray:
         return np.array([j.limits.upper for j in self.joints])
 
+    def middle(self) -> np.ndarray:
+        """The middle of every joint's range (0 for a continuous joint), shape (n,) [rad
+        or m]: the typical configuration the scales are computed at."""
+        return range_middle(self.lower(), self.upper())[0]
+
     def sampling_range(self, lower=None, upper=None) -> tuple[np.ndarray, np.ndarray]:
         """``(lower, upper)`` (default the model's) with an infinite bound (a continuous
         joint) replaced by -pi or pi: a finite box to sample configurations from."""
@@ -259,6 +264,25 @@ class RobotModel:
         """Effort-rate bounds, +inf where a joint gives none, shape (n,)."""
         return np.array([np.inf if j.limits.effort_rate is None else j.limits.effort_rate
                          for j in self.joints])
+
+
+def range_middle(lower, upper) -> tuple[np.ndarray, np.ndarray]:
+    """The middle and the half width of each range ``[lower, upper]`` (shapes (n,)) [rad
+    or m]; for an unbounded range (a continuous joint) 0 and +inf, so that the position
+    usage ``|q - middle| / half`` is 0 and ``middle +- half`` is no bound."""
+    lower, upper = np.asarray(lower, float), np.asarray(upper, float)
+    bounded = np.isfinite(lower) & np.isfinite(upper)
+    with np.errstate(invalid="ignore"):  # (-inf + inf, where not bounded)
+        middle = np.where(bounded, 0.5 * (upper + lower), 0.0)
+    return middle, np.where(bounded, 0.5 * (upper - lower), np.inf)
+
+
+def range_scale(lower, upper) -> np.ndarray:
+    """Half the width of each range ``[lower, upper]`` (shapes (n,)) [rad or m], and pi,
+    half a turn, for an unbounded one (a continuous joint): the size of a joint's
+    motion, for scaling and normalising."""
+    half = range_middle(lower, upper)[1]
+    return np.where(np.isfinite(half), half, np.pi)
 
 
 def inertia_matrix(six: tuple[float, ...]) -> np.ndarray:

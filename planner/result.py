@@ -17,6 +17,7 @@ import enum
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
+from planner.model import range_middle
 from planner.problem import Problem
 from planner.trajectory import LimitUsage, Trajectory
 
@@ -151,7 +152,7 @@ def exported_position_usage(trajectory: Trajectory, lower, upper, rate: float) -
 
     q = trajectory.sample_uniform(rate).q
     lower, upper = np.asarray(lower, float), np.asarray(upper, float)
-    mid, half = 0.5 * (upper + lower), 0.5 * (upper - lower)
+    mid, half = range_middle(lower, upper)  # a continuous joint: usage 0
     usage = float(np.max(np.abs(q - mid) / half))
     outside = bool(np.any((q < lower) | (q > upper)))  # exact, whatever the rounding above
     return max(usage, float(np.nextafter(1.0, 2.0))) if outside else min(usage, 1.0)

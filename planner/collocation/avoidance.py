@@ -27,6 +27,7 @@ import numpy as np
 
 from planner.collocation.guess import Motion, _quintic, default_guess, travel_duration, waypoints
 from planner.geometry import find_path, problem_clearances
+from planner.model import range_scale
 from planner.problem import Problem
 from planner.result import PlanResult, Status
 
@@ -50,7 +51,7 @@ def path_motion(problem: Problem, phases: list[np.ndarray], notes: list[str]) ->
     velocity turns there), which is closer to the optimum than stopping at each. Each
     phase lasts what its joints' travels along the path need (:func:`travel_duration`)."""
     robot, lim = problem.robot, problem.limits
-    span = np.maximum(problem.robot.model.upper() - problem.robot.model.lower(), 1e-9)
+    span = np.maximum(2 * range_scale(robot.model.lower(), robot.model.upper()), 1e-9)
     lengths, durations = [], []
     for path in phases:
         seg = np.linalg.norm(np.diff(path, axis=0) / span, axis=1)
@@ -109,7 +110,7 @@ def avoidance_guesses(problem: Problem) -> tuple[list[Motion], str]:
     clear = problem_clearances(problem)
     pts, notes = waypoints(problem)
     model = problem.robot.model
-    span = np.maximum(model.upper() - model.lower(), 1e-9)
+    span = np.maximum(2 * range_scale(model.lower(), model.upper()), 1e-9)
     found: list[tuple[list[np.ndarray], np.ndarray, int]] = []
     for seed in range(SEEDS):
         phases = []
@@ -239,7 +240,7 @@ def _distinct(ranked: list, problem: Problem) -> list:
     """``ranked`` without the ways whose points-only solution is that of a way before
     them (two different paths often lead to the same local optimum)."""
     model = problem.robot.model
-    span = np.maximum(model.upper() - model.lower(), 1e-9)
+    span = np.maximum(2 * range_scale(model.lower(), model.upper()), 1e-9)
     kept = []
     for entry in ranked:
         value, _, solve = entry

@@ -18,6 +18,7 @@ from planner.collocation.nlp.constraints import fill_constraint_numbers
 from planner.collocation.nlp.constraints import ones as constraint_ones
 from planner.collocation.nlp.structure import Layout
 from planner.collocation.nlp.transcription import BuiltNLP, smoothing_weights
+from planner.model import range_middle
 from planner.problem import JointTarget, Problem, ToolTarget
 
 T_MIN = 1e-3  # shortest phase [s]
@@ -132,8 +133,9 @@ def numeric_nlp(problem: Problem, built: BuiltNLP, *, factors: PointFactors,
     ubx = np.full(lay.nx, np.inf)
 
     def point_bounds(index: np.ndarray, f: dict[str, np.ndarray]) -> None:
-        mid = 0.5 * (lim.upper + lim.lower)
-        half = 0.5 * (lim.upper - lim.lower) * f["position"] * (1.0 - POSITION_MARGIN)
+        mid, half = range_middle(lim.lower, lim.upper)  # (no bound: a continuous joint)
+        half = np.where(np.isfinite(half), half * f["position"] * (1.0 - POSITION_MARGIN),
+                        np.inf)
         v = lim.velocity * f["velocity"] / sc.qd
         a = lim.acceleration * f["acceleration"] / sc.qdd
         lbx[index] = np.hstack([(mid - half) / sc.q, -v, -a])

@@ -16,7 +16,7 @@ from planner import caches, interrupts
 from planner.collocation.bounds import axis_frame
 from planner.collocation.ipopt import native_output_captured
 from planner.dynamics import tool_transform_expr
-from planner.model import RobotModel
+from planner.model import RobotModel, range_middle, range_scale
 from planner.problem import ToolTarget
 from planner.robot import Robot
 
@@ -60,9 +60,10 @@ def solve_ik(robot: Robot, target: ToolTarget, reference: np.ndarray,
         robot: the robot.
         target: the tool target.
         reference: preferred joint positions, shape (n,) [rad or m].
-        lower, upper: joint position bounds, shape (n,).
+        lower, upper: joint position bounds, shape (n,) (infinite: a continuous joint).
         tries: starting points (the reference, the range's middle, then seeded random
-            points in the ranges).
+            points in the ranges; a continuous joint's middle is 0 and its random points
+            are within [-pi, pi]).
 
     Returns:
         (q, error): the best joint positions found, shape (n,), and their distance from
@@ -70,7 +71,7 @@ def solve_ik(robot: Robot, target: ToolTarget, reference: np.ndarray,
     """
     with_axis = target.axis is not None
     solver = _ik_solver(robot.model, with_axis)
-    scale = np.maximum(0.5 * (upper - lower), 1e-3)
+    scale = np.maximum(range_scale(lower, upper), 1e-3)  # pi: a continuous joint
     frame = axis_frame(target.axis) if with_axis else np.zeros(9)
     p = np.concatenate([reference, scale, target.position, frame])
     lbg = np.zeros(6 if with_axis else 3)
@@ -78,8 +79,10 @@ def solve_ik(robot: Robot, target: ToolTarget, reference: np.ndarray,
     if with_axis:
         ubg[-1] = np.inf
     rng = np.random.default_rng(12345)
-    starts = [np.clip(reference, lower, upper), 0.5 * (lower + upper)]
-    starts += [rng.uniform(lower, upper) for _ in range(max(tries - 2, 0))]
+    middle, half = range_middle(lower, upper)  # (0, inf: a continuous joint)
+    box = (np.where(np.isfinite(half), lower, -np.pi), np.where(np.isfinite(half), upper, np.pi))
+    starts = [np.clip(reference, lower, upper), middle]
+    starts += [rng.uniform(*box) for _ in range(max(tries - 2, 0))]
     best, best_err = starts[0], np.inf
     for x0 in starts[:tries]:
         with interrupts.noted(), native_output_captured(IK_OUTPUT):

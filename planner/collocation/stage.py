@@ -42,7 +42,7 @@ import numpy as np
 from planner.collocation.nlp.kernels import mass_diagonal
 from planner.collocation.nlp.scaling import Scales, model_scales
 from planner.collocation.solution import Solution
-from planner.model import RobotModel
+from planner.model import RobotModel, range_middle
 
 T_MIN = 1e-3  # shortest duration [s]
 T_MAX = 1e3  # longest duration when nothing else bounds it [s]
@@ -143,7 +143,7 @@ def build(structure: StageStructure) -> StageNLP:
     model, N, scheme = structure.model, structure.N, structure.scheme
     robot = Robot(model)
     n = model.n
-    sc = model_scales(model, mass_diagonal(model, 0.5 * (model.lower() + model.upper())))
+    sc = model_scales(model, mass_diagonal(model, model.middle()))
     rnea = robot.functions.rnea
     nx, nu = 3 * n + 1, (n if scheme == "trapezoidal" else 4 * n)
     X = [ca.SX.sym(f"x{k}", nx) for k in range(N + 1)]
@@ -261,10 +261,11 @@ def numbers(stage: StageNLP, *, lower, upper, velocity, acceleration, effort,
                                                "effort"))
     lbx = np.full(stage.size, -np.inf)
     ubx = np.full(stage.size, np.inf)
-    mid, half = 0.5 * (upper + lower), 0.5 * (upper - lower)
+    mid, half = range_middle(lower, upper)  # (a continuous joint: 0, inf, no bound)
+    half = np.where(np.isfinite(half), half * fp, np.inf)
     xi = stage.x_index
-    lbx[xi[:, :n]] = (mid - half * fp) / s.q
-    ubx[xi[:, :n]] = (mid + half * fp) / s.q
+    lbx[xi[:, :n]] = (mid - half) / s.q
+    ubx[xi[:, :n]] = (mid + half) / s.q
     lbx[xi[:, n:2 * n]], ubx[xi[:, n:2 * n]] = -velocity * fv / s.qd, velocity * fv / s.qd
     a = acceleration * fa / s.qdd
     lbx[xi[:, 2 * n:3 * n]], ubx[xi[:, 2 * n:3 * n]] = -a, a

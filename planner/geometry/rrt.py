@@ -120,7 +120,8 @@ def find_path(
         step: largest extension per iteration, in joint ranges (each joint scaled to
             [0, 1] by its limits).
         shortcut_tries: random shortcut attempts on the found path.
-        lower, upper: sampling box [rad or m]; default the model's joint limits.
+        lower, upper: sampling box [rad or m]; default the model's joint limits (an
+            infinite bound, a continuous joint's: half a turn beyond start and goal).
 
     Returns:
         The result; on failure its message names the binding pair when the start or
@@ -129,9 +130,13 @@ def find_path(
     model = clearances.robot.model
     lo = model.lower() if lower is None else np.asarray(lower, dtype=float)
     hi = model.upper() if upper is None else np.asarray(upper, dtype=float)
-    span = hi - lo
     start = np.asarray(start, dtype=float)
     goal = np.asarray(goal, dtype=float)
+    # an unbounded (continuous) joint: half a turn beyond the start and the goal, where
+    # every angle of the joint is
+    lo = np.where(np.isfinite(lo), lo, np.minimum(start, goal) - np.pi)
+    hi = np.where(np.isfinite(hi), hi, np.maximum(start, goal) + np.pi)
+    span = hi - lo
     empty = np.zeros((0, model.n))
     for label, q in (("start", start), ("goal", goal)):
         name, value = clearances.worst(q)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from planner.check.kinds.base import LimitKind, register
+from planner.model import range_middle
 
 
 class PositionLimit(LimitKind):
@@ -22,8 +23,7 @@ class PositionLimit(LimitKind):
 
     def usage(self, samples, ctx, grid=None):
         lim = ctx.limits
-        mid = 0.5 * (lim.upper + lim.lower)
-        half = 0.5 * (lim.upper - lim.lower)
+        mid, half = range_middle(lim.lower, lim.upper)  # a continuous joint: usage 0
         u = np.abs(samples.q - mid) / half
         if grid is None:
             return u

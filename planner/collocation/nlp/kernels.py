@@ -61,8 +61,7 @@ class Kernels:
     def __init__(self, model: RobotModel, scheme_name: str) -> None:
         self.model = model
         self.scheme = get_scheme(scheme_name)
-        mid_conf = 0.5 * (model.lower() + model.upper())
-        self.scales = model_scales(model, mass_diagonal(model, mid_conf))
+        self.scales = model_scales(model, mass_diagonal(model, model.middle()))
         s, n = self.scales, model.n
         self._z0, self._z1 = ca.SX.sym("z0", 3 * n), ca.SX.sym("z1", 3 * n)
         self._zm = ca.SX.sym("zm", 3 * n) if self.scheme.midpoints else None

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.model import RobotModel
+from planner.model import RobotModel, range_scale
 
 # A joint without an acceleration limit is scaled by the acceleration that reaches its
 # velocity limit within this time [s] when that is less than what its effort gives.
@@ -51,7 +51,7 @@ def model_scales(model: RobotModel, mass_diagonal: np.ndarray) -> Scales:
         mass_diagonal: diagonal of the mass matrix at a typical configuration, shape (n,)
             [kg m^2 or kg], used where a joint has no acceleration limit.
     """
-    half_range = 0.5 * (model.upper() - model.lower())
+    half_range = range_scale(model.lower(), model.upper())  # pi: a continuous joint
     velocity = model.velocity_limits()
     effort = model.effort_limits()
     accel = model.acceleration_limits()
