@@ -249,3 +249,60 @@ def test_scenario_accepts_a_urdf(tmp_path):
                         "goal: {positions: [0.2, -0.2, 0.3, 0, 0.1, 0]}\n")
     problem = planner.load_scenario(scenario)
     assert problem.robot.joint_names[0] == "shoulder_pan_joint"
+
+
+def _urdf_joint_attributes(path: Path) -> dict[str, dict[str, str]]:
+    """Each moving joint's type and <limit> attributes as the XML says them."""
+    import xml.etree.ElementTree as ET
+
+    return {j.get("name"): {"type": j.get("type"), **j.find("limit").attrib}
+            for j in ET.parse(path).getroot().findall("joint") if j.get("type") != "fixed"}
+
+
+def test_check_and_info_show_a_urdf_like_a_dh_model(tmp_path, capsys):
+    from planner.cli import main
+
+    assert main(["check", str(UR5)]) == 0
+    line = capsys.readouterr().out.strip()
+    xml = _urdf_joint_attributes(UR5)
+    assert line.startswith(f"ok: {UR5}: model 'ur5' (URDF ur5_robot.urdf, chain world -> "
+                           "wrist_3_link) with 6 joints (")
+    assert ", ".join(f"{name} {a['type']}" for name, a in xml.items()) in line
+    assert "tool at xyz [0, 0, 0] m" in line and "collision shapes (link 0 post" in line
+    wrapped = _wrap(tmp_path, UR5, "tool: {position: [0, 0, 0.1], approach_axis: z}\n")
+    assert main(["check", str(wrapped)]) == 0
+    assert "tool at xyz [0, 0, 0.1] m" in capsys.readouterr().out
+
+    assert main(["info", str(wrapped)]) == 0
+    text = capsys.readouterr().out
+    assert "tool frame at xyz [0, 0, 0.1] m, rpy [0, 0, 0] rad" in text
+    lines = text.splitlines()
+    head = next(k for k, r in enumerate(lines) if r.split()[:3] == ["joint", "lower", "upper"])
+    limits = lines[head + 1: head + 7]  # the limits table's rows
+    for row, (name, a) in zip(limits, xml.items(), strict=True):
+        cells = row.split()
+        assert cells[0] == name
+        assert [float(c) for c in cells[1:4]] == pytest.approx(
+            [float(a["lower"]), float(a["upper"]), float(a["velocity"])], rel=1e-3)
+        assert float(cells[5]) == pytest.approx(float(a["effort"]), rel=1e-3)
+    assert "Ixx" in text and "collision shapes" in text
+
+
+def test_check_names_a_wrong_urdf_file_and_joint(tmp_path, capsys):
+    from planner.cli import main
+
+    path = _urdf(tmp_path, _link("l1") + _joint("j1", "base", "l1", limit='velocity="2"'))
+    assert main(["check", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"{path}:" in err[0] and "joint 'j1' limit.effort" in err[0]
+
+
+def test_info_shows_a_continuous_joint_without_a_range(tmp_path, capsys):
+    from planner.cli import main
+
+    body = _link("l1") + _joint("j1", "base", "l1", "continuous", limit='velocity="3" '
+                                                                        'effort="5"')
+    assert main(["info", str(_urdf(tmp_path, body))]) == 0
+    row = next(r for r in capsys.readouterr().out.splitlines()
+               if r.startswith("j1") and "rad, N m" in r)
+    assert row.split()[:5] == ["j1", "-inf", "inf", "3", "-"]

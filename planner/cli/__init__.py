@@ -32,7 +32,7 @@ EXIT_INTERNAL = 1
 COMMANDS = (
     ("plan", "plan", "solve a scenario and write its trajectory files"),
     ("check", "check", "validate model, scenario or sweep files without solving"),
-    ("info", "info", "print a model's DH table, limits and inertias"),
+    ("info", "info", "print a model's joints, limits, inertias and tool frame"),
     ("view", "view", "write an offline HTML animation of an exported trajectory"),
     ("export-c", "export_c", "write C code of a model's rnea, fk and mass matrix"),
     ("export-urdf", "export_urdf", "write a model as a URDF (for ROS, RViz, Pinocchio)"),
@@ -55,8 +55,9 @@ DETAILS = {
               "reach and for failures known before solving; a sweep, every case of it.",
               "planner check scenarios/reference.yaml models/chula2.yaml",
               "check a scenario and a model file"),
-    "info": ("Print a robot model as tables: its DH parameters, joint limits and link "
-             "masses, centres of mass and inertias.",
+    "info": ("Print a robot model (YAML or URDF) as tables: its DH parameters (or, for a "
+             "URDF, each joint's origin and axis), joint limits, link masses, centres of "
+             "mass and inertias, the tool frame and the collision shapes.",
              "planner info models/chula2.yaml",
              "the tables of the Chula 2 arm"),
     "view": ("Write an offline HTML animation of a trajectory.json written by 'planner "

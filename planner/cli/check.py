@@ -1,6 +1,7 @@
 """``planner check FILE...``: validate model, scenario or sweep files without solving.
 
-A file with a ``joints`` list is read as a robot model, one with a ``robot`` key as a
+A ``.urdf`` file, or a YAML file with a ``joints`` list or a ``urdf`` key, is read as a
+robot model, one with a ``robot`` key as a
 scenario, one with ``vary`` (and no ``robot``) as a sweep, each of its cases read as
 ``planner sweep`` reads them. A scenario is also checked for what can be told without
 solving: a tool target out of the arm's reach, or a motion the limits cannot allow (exit
@@ -17,6 +18,7 @@ import sys
 import traceback
 from pathlib import Path
 
+from planner.cli.info import tool_summary
 from planner.errors import InputError, NoSolutionError
 from planner.feasibility import check_rows, sure_failure
 from planner.geometry import model_link_shapes
@@ -30,7 +32,7 @@ from planner.problem import ToolTarget
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("files", nargs="+", metavar="FILE",
-                        help="model, scenario or sweep file (YAML)")
+                        help="model (YAML or URDF), scenario or sweep file")
     parser.add_argument("--quiet", "-q", action="store_true", help="print nothing but errors")
 
 
@@ -70,12 +72,16 @@ def check_file(path: Path) -> tuple[str, str]:
         NoSolutionError: a scenario's tool target is out of reach, or its limits cannot
             allow the motion.
     """
-    data = load_yaml(path)
-    if isinstance(data, dict) and "joints" in data and "robot" not in data:
+    is_urdf = path.suffix.lower() == ".urdf"
+    data = None if is_urdf else load_yaml(path)
+    if is_urdf or (isinstance(data, dict) and ("joints" in data or "urdf" in data)
+                   and "robot" not in data):
         model = load_model(path)
         joints = ", ".join(f"{j.name} {j.type}" for j in model.joints)
         shapes = model_link_shapes(model)
-        return (f"ok: {path}: model '{model.name}' with {model.n} joints ({joints}), "
+        chain = f" ({model.description})" if model.description.startswith("URDF ") else ""
+        return (f"ok: {path}: model '{model.name}'{chain} with {model.n} joints ({joints}), "
+                f"tool at {tool_summary(model)}, "
                 f"{len(shapes)} collision shapes ({_shape_summary(shapes)})"), ""
     if isinstance(data, dict) and "vary" in data and "robot" not in data:
         from planner.sweeps import read_sweep, validate_cases
@@ -86,7 +92,8 @@ def check_file(path: Path) -> tuple[str, str]:
         return (f"ok: {path}: sweep '{sweep.name}' of the scenario {base}: "
                 f"{sweep.size} cases ({sweep.mode} of {', '.join(sweep.keys)})"), ""
     if not is_scenario(data):
-        raise InputError("is neither a robot model (it would list 'joints'), a scenario "
+        raise InputError("is neither a robot model (a .urdf file, or YAML that lists "
+                         "'joints' or names a 'urdf'), a scenario "
                          "(it would name its 'robot') nor a sweep (it would name its "
                          "'scenario' and what to 'vary')", file=str(path))
     problem = read_scenario(data, path)

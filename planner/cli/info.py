@@ -13,7 +13,7 @@ from planner.report import format_table
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("model", help="robot model file (YAML)")
+    parser.add_argument("model", help="robot model file (YAML or URDF)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -28,6 +28,7 @@ def summary(model) -> str:
     if model.description:
         lines.append(model.description)
     lines.append(f"gravity {list(model.gravity)} m/s^2, tool approach axis {model.tool_axis}")
+    lines.append(f"tool frame at {tool_summary(model)}")
     lines.append("")
     if model.dh:
         lines += format_table(
@@ -71,5 +72,15 @@ def summary(model) -> str:
     return "\n".join(lines)
 
 
+def tool_summary(model) -> str:
+    """The tool frame in the last link's frame, ``n_T_tool``: 'xyz [..] m, rpy [..] rad
+    in link <last joint>'."""
+    T = model.n_T_tool
+    xyz = ", ".join(_num(x) for x in T[:3, 3])
+    rpy = ", ".join(_num(x) for x in matrix_rpy(T[:3, :3]))
+    return (f"xyz [{xyz}] m, rpy [{rpy}] rad in the chain's frame of link {model.n} "
+            f"({model.joints[-1].name})")
+
+
 def _num(x: float) -> str:
-    return f"{x:.4g}"
+    return f"{x + 0.0:.4g}"  # (+ 0.0: no '-0')
