@@ -158,6 +158,25 @@ def exported_position_usage(trajectory: Trajectory, lower, upper, rate: float) -
     return max(usage, float(np.nextafter(1.0, 2.0))) if outside else min(usage, 1.0)
 
 
+def exported_position_excess(trajectory: Trajectory, lower, upper, rate: float) -> str:
+    """Where the rows a plan exports at ``rate`` [1/s] leave a position range the most,
+    in words: the joint, the row's time and the value in full (the value and the limit
+    can differ only in the last digits), or '' when no row leaves its range."""
+    import numpy as np
+
+    s = trajectory.sample_uniform(rate)
+    lower, upper = np.asarray(lower, float), np.asarray(upper, float)
+    excess = np.maximum(s.q - upper, lower - s.q)  # (N, n), > 0 outside
+    if not np.any(excess > 0):
+        return ""
+    row, j = np.unravel_index(int(np.argmax(excess)), excess.shape)
+    value = float(s.q[row, j])
+    side, bound = ("above its upper", upper[j]) if value > upper[j] else ("below its lower",
+                                                                         lower[j])
+    return (f"{trajectory.joint_names[j]} = {value!r} at t = {float(s.t[row])!r} s, "
+            f"{side} limit {float(bound)!r}")
+
+
 def verification_record(check: Check, resolves: int, *, time: float = 0.0,
                         **measured: Any) -> dict[str, Any]:
     """The ``verification`` dict of a result whose trajectory ``check`` checked.

@@ -32,6 +32,10 @@ class Trajectory:
         scheme: a label of the interpolant ('hermite_simpson', 'trapezoidal', 'quintic').
         node_times: the times of the method's nodes (collocation knots, TOPPRA
             gridpoints), shape (K+1,); defaults to the breakpoints.
+        ends: the exact positions at t = 0 and t = duration, each shape (n,) or None
+            (a joint goal, say, is reached exactly: the polynomial evaluated at its end
+            can miss it by a rounding, which at a joint limit leaves the range). Where
+            given, :meth:`evaluate` returns them at those two times.
     """
 
     def __init__(
@@ -43,12 +47,14 @@ class Trajectory:
         *,
         scheme: str,
         node_times: np.ndarray | None = None,
+        ends: tuple[np.ndarray | None, np.ndarray | None] = (None, None),
     ) -> None:
         self.robot = robot
         self.q_poly, self.qd_poly, self.qdd_poly = q, qd, qdd
         self.scheme = scheme
         self.breaks = np.asarray(q.x, dtype=float)
         self.node_times = self.breaks if node_times is None else np.asarray(node_times, float)
+        self.ends = tuple(None if e is None else np.asarray(e, float) for e in ends)
 
     # -- construction ------------------------------------------------------------------
     @classmethod
@@ -92,6 +98,9 @@ class Trajectory:
         """The trajectory at times ``t`` [s] (clipped to [0, duration]), shape (N,)."""
         t = np.clip(np.atleast_1d(np.asarray(t, float)), self.breaks[0], self.breaks[-1])
         q, qd, qdd = self.q_poly(t), self.qd_poly(t), self.qdd_poly(t)
+        for end, at in zip(self.ends, (self.breaks[0], self.breaks[-1]), strict=True):
+            if end is not None:
+                q[t == at] = end
         tau = self.robot.rnea_batch(q, qd, qdd)
         return Samples(t, q, qd, qdd, tau)
 

@@ -255,7 +255,8 @@ class FatropSolve(CollocationSolve):
     def _to_trajectory(self, att: Attempt) -> Trajectory:
         from planner.collocation.solution import to_trajectory
 
-        return to_trajectory(self.problem.robot, self.built.kernels.scheme, att.solution)
+        return to_trajectory(self.problem.robot, self.built.kernels.scheme, att.solution,
+                             self.problem)
 
     def _solve_stage(self, x0: np.ndarray, warm: Attempt | None) -> Attempt:
         stage, T_guess = self.stage, float(self._phase_guess[0])

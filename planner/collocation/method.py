@@ -52,6 +52,7 @@ from planner.result import (
     FAIL,
     PlanResult,
     Status,
+    exported_position_excess,
     exported_position_usage,
     verification_record,
 )
@@ -169,7 +170,7 @@ class CollocationSolve(MethodSolve):
         att = self._solve(x0, previous)
         self.attempts.append(att)
         self._trajectory = to_trajectory(self.problem.robot, built.kernels.scheme,
-                                         att.solution) if att.success else None
+                                         att.solution, self.problem) if att.success else None
         return att
 
     def _solve(self, x0: np.ndarray, warm: Attempt | None) -> Attempt:
@@ -350,7 +351,7 @@ class CollocationSolve(MethodSolve):
                       intervals=self.built.layout.N, log=log,
                       notes=self.notes, solver_status=att.status)
         if not att.success:
-            last = to_trajectory(problem.robot, scheme, att.solution)
+            last = to_trajectory(problem.robot, scheme, att.solution, problem)
             message = self.explain_failure()
             status = Status.UNREACHABLE if OUT_OF_REACH in message \
                 else self.plan_status(att.status)
@@ -365,7 +366,8 @@ class CollocationSolve(MethodSolve):
         verdict = record["checks"]
         if not refinement.passed or verdict["positions"] == FAIL or verdict["limits"] == FAIL:
             return PlanResult(success=False, status=Status.LIMITS_BETWEEN_POINTS,
-                              message=limits_message(check, record), **common)
+                              message=limits_message(check, record, traj, self.limits,
+                                                     problem.output_rate), **common)
         if verdict["accuracy"] == FAIL or verdict["defects"] == FAIL:
             return PlanResult(success=False, status=Status.INACCURATE,
                               message=accuracy_message(record), **common)
@@ -426,10 +428,17 @@ def why_refined(result: PlanResult) -> str:
     return "a limit exceeded between points"
 
 
-def limits_message(check: Check, record: dict) -> str:
+def limits_message(check: Check, record: dict, trajectory: Trajectory | None = None,
+                   limits=None, rate: float | None = None) -> str:
+    """Why the limits failed: an exported row out of its position range (naming the
+    joint, the row's time and the value when ``trajectory``, ``limits`` and ``rate`` are
+    given), or the check between points."""
     if record["checks"]["positions"] == FAIL and check.passed_kind("position"):
-        return (f"an exported row leaves a position range (usage "
-                f"{record['exported_position_usage']:.9f}, tolerance 0)")
+        where = ""
+        if trajectory is not None and limits is not None and rate is not None:
+            where = exported_position_excess(trajectory, limits.lower, limits.upper, rate)
+        return (f"an exported row leaves a position range{': ' + where if where else ''} "
+                f"(usage {record['exported_position_usage']:.9f}, tolerance 0)")
     return ("the limits could not be met between the collocation points: "
             + check.describe() + "; try more intervals")
 

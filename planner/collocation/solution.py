@@ -17,6 +17,7 @@ from planner.collocation.guess import mesh_times
 from planner.collocation.nlp.scaling import Scales
 from planner.collocation.nlp.structure import Layout
 from planner.collocation.schemes import Scheme
+from planner.problem import JointTarget, Problem
 from planner.robot import Robot
 from planner.trajectory import Trajectory
 
@@ -66,12 +67,24 @@ def unpack(x: np.ndarray, layout: Layout, scales: Scales, fractions: np.ndarray)
     return Solution(durations, t, t_mid, *node, *mid)
 
 
-def to_trajectory(robot: Robot, scheme: Scheme, sol: Solution) -> Trajectory:
-    """The scheme's interpolant of ``sol`` as a Trajectory."""
+def to_trajectory(robot: Robot, scheme: Scheme, sol: Solution,
+                  problem: Problem | None = None) -> Trajectory:
+    """The scheme's interpolant of ``sol`` as a Trajectory.
+
+    With ``problem``, the trajectory's first position is the start's and its last the
+    goal's where the goal is a joint target, exactly: the NLP fixes those nodes, but the
+    unscaled node and the polynomial evaluated at the end of its last interval can each
+    miss the fixed value by a rounding, and a start or goal at a joint limit would then
+    leave the range in the exported rows by an ulp.
+    """
     qp = scheme.position_ppoly(sol.t, sol.q, sol.qd, sol.qdd,
                                sol.qdd_mid if scheme.midpoints else None)
+    ends = (None, None)
+    if problem is not None:
+        goal = problem.goal.positions if isinstance(problem.goal, JointTarget) else None
+        ends = (problem.start.positions, goal)
     return Trajectory(robot, qp, qp.derivative(1), qp.derivative(2), scheme=scheme.name,
-                      node_times=sol.t)
+                      node_times=sol.t, ends=ends)
 
 
 def pack(layout: Layout, scales: Scales, sol: Solution) -> np.ndarray:

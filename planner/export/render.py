@@ -43,7 +43,7 @@ class Renderer:
         """Have the child write ``report.png`` to ``figure`` and ``animation.html`` to
         ``animation`` (None: not that one); returns at once. The trajectory must be of
         the problem the renderer was started with."""
-        pieces = (traj.q_poly, traj.qd_poly, traj.qdd_poly, traj.scheme, traj.node_times,
+        pieces = (traj.q_poly, traj.qd_poly, traj.qdd_poly, traj.scheme, traj.node_times, traj.ends,
                   None if figure is None else str(figure),
                   None if animation is None else str(animation))
         with os.fdopen(self._job_fd, "wb") as f:
@@ -107,10 +107,11 @@ def _child(problem: Problem, job_fd: int, done_fd: int) -> None:
         os._exit(code)
 
 
-def draw(problem: Problem, q, qd, qdd, scheme: str, node_times, figure: str | None,
+def draw(problem: Problem, q, qd, qdd, scheme: str, node_times, ends, figure: str | None,
          animation: str | None) -> None:
     """Write the figure and the animation of the trajectory given by its pieces."""
-    traj = Trajectory(problem.robot, q, qd, qdd, scheme=scheme, node_times=node_times)
+    traj = Trajectory(problem.robot, q, qd, qdd, scheme=scheme, node_times=node_times,
+                      ends=ends)
     if figure is not None:
         from planner import report
 
