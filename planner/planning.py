@@ -70,6 +70,8 @@ def plan(problem: Problem | str | os.PathLike, *,
     check_rows(problem)
     solve = select(problem)
     result = solve(problem, progress=progress)
+    if not result.success and result.status == Status.SOLVER_FAILED:
+        result = singular_retry(problem, solve, result, progress)
     if not result.success:
         hint = gravity_hint(problem) or duration_hint(problem, solve, result)
         if hint and "gravity" not in result.message:
@@ -79,6 +81,28 @@ def plan(problem: Problem | str | os.PathLike, *,
         started = time.perf_counter()
         result.baseline = compute_baseline(result)
         result.baseline["time"] = time.perf_counter() - started  # wall time [s]
+    return result
+
+
+def singular_retry(problem: Problem, solve: Method, failed: PlanResult,
+                   progress: Callable[[dict], None] | None) -> PlanResult:
+    """When a collocation plan with a tool target fails in the solver, and a tool target
+    is reachable only at a singular configuration (full reach), plan again with that
+    target as the joint positions that reach it
+    (:func:`~planner.collocation.ik.singular_targets_pinned`): that result when it
+    solves (with the original problem and a note), else ``failed``."""
+    if problem.method != "collocation" or not any(
+            isinstance(t, ToolTarget) for t in (*problem.via, problem.goal)):
+        return failed
+    from planner.collocation.ik import singular_targets_pinned
+
+    pinned, notes = singular_targets_pinned(problem)
+    if pinned is None:
+        return failed
+    result = solve(pinned, progress=progress)
+    if not result.success:
+        return failed
+    result.notes = [*notes, *result.notes]
     return result
 
 

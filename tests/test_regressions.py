@@ -6,6 +6,7 @@ import csv
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from planner.cli import main
 
@@ -63,3 +64,22 @@ def test_an_exported_row_out_of_range_is_named(chula2):
     inside = Trajectory.from_quintic(chula2, [0.0, 1.0], np.zeros((2, 5)) - [0, 0, 0.1, 0, 0],
                                      np.zeros((2, 5)), np.zeros((2, 5)))
     assert exported_position_excess(inside, LOWER, UPPER, 100.0) == ""
+
+
+@pytest.mark.parametrize("intervals", [20, 30])
+def test_a_tool_target_at_full_reach_plans(chula2, tmp_path, capsys, intervals):
+    """[0.63, 0, 0.4] is reached only with the arm stretched out (the elbow straight,
+    the quill at its top): the tool rows lose rank there and IPOPT failed to compute a
+    step; the plan is retried with the target as its IK joint positions."""
+    path = write_scenario(tmp_path, "objective: minimum_time\n"
+                                    "start: {positions: [0.5, 0.5, -0.1, 0, 0]}\n"
+                                    "goal: {tool_position: [0.63, 0, 0.4]}\n"
+                                    f"collocation: {{intervals: {intervals}}}\n")
+    status = main(["plan", str(path), "--out", str(tmp_path / "out"), "--no-animation"])
+    captured = capsys.readouterr()
+    assert status == 0, captured.err
+    assert "singular configuration" in captured.out
+    _, q = read_positions(tmp_path / "out" / "trajectory.csv")
+    tool = chula2.fk(q[-1])[:3, 3]
+    assert np.linalg.norm(tool - [0.63, 0.0, 0.4]) < 1e-8
+    assert np.all(q >= np.array(LOWER)) and np.all(q <= np.array(UPPER))

@@ -115,3 +115,44 @@ def ik_error(robot: Robot, q: np.ndarray, target: ToolTarget) -> float:
         b = np.asarray(target.axis, float) / np.linalg.norm(target.axis)
         err += float(np.linalg.norm(T[:3, :3] @ robot.model.tool_axis_vector - b))
     return err
+
+
+SINGULAR_RATIO = 1e-6  # smallest / largest singular value of the tool's position Jacobian
+
+
+def singular_targets_pinned(problem) -> tuple[object | None, list[str]]:
+    """``problem`` with every tool target (via points, goal) that the arm reaches only
+    at a singular configuration replaced by that configuration's joint positions, and a
+    note per target; (None, []) when there is none.
+
+    A tool position at the edge of the workspace (full reach: the elbow straight, the
+    quill at its end) is reached at a single, singular configuration: the rows that
+    pin the tool there lose rank at the solution, their multipliers grow without bound
+    and IPOPT stops with 'failed to compute a step'. Pinning the joints that IK found
+    (to 1e-8 m) states the same target with rows of full rank.
+    """
+    import dataclasses
+
+    from planner.problem import JointTarget
+
+    lim = problem.limits
+    reference = np.asarray(problem.start.positions, float)
+    targets = list((*problem.via, problem.goal))
+    notes, changed = [], False
+    for i, target in enumerate(targets):
+        if isinstance(target, JointTarget):
+            reference = np.asarray(target.positions, float)
+            continue
+        q, err = solve_ik(problem.robot, target, reference, lim.lower, lim.upper)
+        s = np.linalg.svd(problem.robot.jacobian(q)[:3], compute_uv=False)
+        if err < 1e-8 and s[-1] < SINGULAR_RATIO * s[0]:
+            targets[i] = JointTarget(positions=q)
+            changed = True
+            where = "the goal" if i == len(targets) - 1 else f"via point {i + 1}"
+            notes.append(f"{where}'s tool target is reached only at a singular "
+                         f"configuration (full reach); planned to its IK joint positions "
+                         f"[{', '.join(f'{v:.6g}' for v in q)}] (tool within {err:.2g} m)")
+        reference = q
+    if not changed:
+        return None, []
+    return dataclasses.replace(problem, via=tuple(targets[:-1]), goal=targets[-1]), notes
