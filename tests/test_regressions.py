@@ -31,13 +31,19 @@ LOWER = [-2.618, -2.356, -0.25, -3.1416, -2.5]
 UPPER = [2.618, 2.356, 0.0, 3.1416, 2.5]
 
 
-def test_start_and_goal_exactly_at_every_joint_limit(tmp_path, capsys):
+@pytest.mark.parametrize("how", [
+    "collocation: {intervals: 30}\n",
+    "method: retime\nretime: {gridpoints: 100}\n",
+    "method: retime\nretime: {gridpoints: 150}\n",
+    "method: retime\nlimits: {jerk: [500, 800, 200, 2000, 2000]}\n",
+])
+def test_start_and_goal_exactly_at_every_joint_limit(tmp_path, capsys, how):
     """A goal at a limit is legal: the last exported row equals it, exactly, at 30
-    intervals too (the polynomial's end overshot q4's limit by an ulp)."""
+    intervals too (the polynomial's end overshot q4's limit by an ulp), and for both
+    methods (the retiming's grid overshot at 100 and 150 gridpoints)."""
     path = write_scenario(tmp_path, f"objective: minimum_time\n"
                                     f"start: {{positions: {LOWER}}}\n"
-                                    f"goal: {{positions: {UPPER}}}\n"
-                                    "collocation: {intervals: 30}\n")
+                                    f"goal: {{positions: {UPPER}}}\n" + how)
     status = main(["plan", str(path), "--out", str(tmp_path / "out")])
     err = capsys.readouterr().err
     assert status == 0, err

@@ -4,7 +4,9 @@ On every interval between the trajectory's breakpoints (the collocation nodes, t
 TOPPRA gridpoints) the grid has ``per_interval + 1`` evenly spaced samples, both ends
 included; each interval is evaluated with its own polynomial, so an interval's right end
 is its own left limit (which matters where the acceleration jumps at a node). With an
-even ``per_interval`` the interval midpoints are samples too.
+even ``per_interval`` the interval midpoints are samples too. The first and last
+positions are the trajectory's exact ``ends`` where it has them, as
+:meth:`Trajectory.evaluate` gives them.
 """
 
 from __future__ import annotations
@@ -69,6 +71,11 @@ def dense_grid(traj: Trajectory, per_interval: int) -> DenseGrid:
     """The dense grid of ``traj`` with ``per_interval + 1`` samples per interval."""
     powers = _powers(traj.breaks, per_interval, traj.q_poly.c.shape[0] - 1)
     q, qd, qdd = (_pieces(p, powers) for p in (traj.q_poly, traj.qd_poly, traj.qdd_poly))
+    first, last = traj.ends  # exact start and goal positions where the trajectory has them
+    if first is not None:
+        q[0] = first
+    if last is not None:
+        q[-1] = last
     frac = np.linspace(0.0, 1.0, per_interval + 1)
     t = (traj.breaks[:-1, None] + np.diff(traj.breaks)[:, None] * frac[None, :]).ravel()
     samples = Samples(t, q, qd, qdd, traj.robot.rnea_batch(q, qd, qdd))

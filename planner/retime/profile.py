@@ -133,7 +133,8 @@ def compose_pieces(path: JointPath, s: np.ndarray, x: np.ndarray) -> tuple[np.nd
 
 
 def compose_trajectory(robot: Robot, path: JointPath, s: np.ndarray, x: np.ndarray) -> Trajectory:
-    """The retimed trajectory (scheme 'toppra'), node times at the gridpoints."""
+    """The retimed trajectory (scheme 'toppra'), node times at the gridpoints; it starts
+    and ends exactly at the path's first and last waypoints (``Trajectory.ends``)."""
     t, pq = compose_pieces(path, s, x)
     return Trajectory(robot, pq, pq.derivative(1), pq.derivative(2), scheme="toppra",
-                      node_times=t)
+                      node_times=t, ends=(path.waypoints[0], path.waypoints[-1]))

@@ -376,7 +376,7 @@ def _build_and_check(robot, path, limits, bounds, rate, t, s, sd, sdd, u):
     """The exact trajectory and its dense-grid usage (each piece's both ends included)."""
     pq = compose(path, t, s, sd, sdd, u)
     traj = Trajectory(robot, pq, pq.derivative(1), pq.derivative(2), scheme="jerk_retime",
-                      node_times=t)
+                      node_times=t, ends=(path.waypoints[0], path.waypoints[-1]))
     dense = dense_jerk_samples(pq, DENSE)
     tau = robot.rnea_batch(dense.q, dense.qd, dense.qdd)
     usage = compute_limit_usage(Samples(dense.t, dense.q, dense.qd, dense.qdd, tau), limits,
