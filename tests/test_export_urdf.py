@@ -184,7 +184,7 @@ def test_a_failed_write_leaves_the_earlier_file(tmp_path, monkeypatch):
     def broken(src, dst):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr("planner.io.urdf_writer.os.replace", broken)
+    monkeypatch.setattr("planner.io.files.os.replace", broken)
     with pytest.raises(InputError, match="No space left"):
         write_urdf(planner.load_robot(CHULA2).model, out)
     assert out.read_text() == "earlier"

@@ -8,6 +8,8 @@
   :class:`~planner.problem.Problem`.
 - :mod:`planner.io.trajectory_files`: ``trajectory.csv``, ``.json`` and ``.npz``, and the
   one ``trajectory.json`` reader.
+- :mod:`planner.io.files`: :func:`~planner.io.files.atomic_write`, the one way a file is
+  written whole or not at all (the animation, the URDF export, the sweep table).
 
 The core (model, dynamics, problem, solvers, trajectory) never imports this package.
 """

@@ -24,14 +24,13 @@ shapes. Numbers are written with the shortest text that reads back as the same d
 
 from __future__ import annotations
 
-import os
-import tempfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
 
 from planner.errors import InputError
+from planner.io.files import atomic_write
 from planner.model import COULOMB_WIDTH, RobotModel, matrix_rpy
 
 BASE_LINK = "base_link"
@@ -153,22 +152,10 @@ def write_urdf(model: RobotModel, path: str | Path) -> Path:
                          key="--out")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        return atomic_write(path, text)
     except OSError as exc:
         raise InputError(f"cannot write here ({exc.strerror or exc})", file=str(path),
                          key="--out") from exc
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException as exc:
-        Path(tmp).unlink(missing_ok=True)
-        if isinstance(exc, OSError):
-            raise InputError(f"cannot write here ({exc.strerror or exc})", file=str(path),
-                             key="--out") from exc
-        raise
-    return path
 
 
 __all__ = ["BASE_LINK", "TOOL_LINK", "link_name", "unrepresented", "urdf_text", "write_urdf"]

@@ -19,12 +19,11 @@ from __future__ import annotations
 import csv
 import io
 import json
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 from planner.errors import InputError
+from planner.io.files import atomic_write
 from planner.sweeps.worker import ROW_FIELDS
 
 TABLE = "results.csv"
@@ -83,20 +82,6 @@ def write_table(folder: Path, header: list[str], rows: dict[int, list[str]]) -> 
     for index in sorted(rows):
         writer.writerow(rows[index])
     return atomic_write(folder / TABLE, buffer.getvalue().encode("utf-8"))
-
-
-def atomic_write(path: Path, content: bytes) -> Path:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(content)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
 
 
 def read_table(path: Path) -> tuple[list[str], list[dict[str, Any]]]:
@@ -164,6 +149,6 @@ def write_stamp(folder: Path, fingerprint: str, sweep_file: str) -> None:
     atomic_write(folder / STAMP, (json.dumps(doc, indent=2) + "\n").encode("utf-8"))
 
 
-__all__ = ["OWN_COLUMNS", "STAMP", "TABLE", "VARY_PREFIX", "atomic_write", "columns",
+__all__ = ["OWN_COLUMNS", "STAMP", "TABLE", "VARY_PREFIX", "columns",
            "key_column", "format_row", "parse_row",
            "previous_rows", "read_table", "write_stamp", "write_table"]

@@ -13,10 +13,10 @@ import base64
 import html
 import json
 import os
-import tempfile
 from pathlib import Path
 
 from planner.errors import InputError
+from planner.io.files import atomic_write
 from planner.problem import Problem
 from planner.robot import Robot
 from planner.trajectory import Samples, Trajectory
@@ -151,17 +151,7 @@ def write_animation(motion: Trajectory | Samples, path: str | os.PathLike, *, ro
     page = render_page(scene, title=title, info=info)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        return atomic_write(path, page)
     except OSError as exc:
         raise InputError(f"cannot write the animation: {exc.strerror}",
                          file=str(path)) from exc
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(page)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        raise InputError(f"cannot write the animation: {exc.strerror}",
-                         file=str(path)) from exc
-    return path
