@@ -14,11 +14,11 @@ from pathlib import Path
 import dh_reference as ref
 import numpy as np
 import pytest
+from random_chains import random_dh_table
 from scipy.spatial.transform import Rotation
 
 from planner import Payload, Robot, load_model
-from planner.dh import DHJoint, dh_model, distal
-from planner.model import JointLimits
+from planner.dh import dh_model, distal
 
 ROOT = Path(__file__).resolve().parents[1]
 FILES = {"chula2": ROOT / "models" / "chula2.yaml", "puma560": ROOT / "models" / "puma560.yaml",
@@ -27,37 +27,13 @@ TOL = 1e-12
 COUNT = 200
 
 
-def _random_table(seed: int, types: str = "RPRRPR") -> list[DHJoint]:
-    rng = np.random.default_rng(seed)
-    rows = []
-    for i, kind in enumerate(types):
-        mass = rng.uniform(0.5, 3.0)
-        box = rng.uniform(0.05, 0.4, size=3)
-        principal = mass / 12 * (np.sum(box**2) - box**2)
-        R = Rotation.from_rotvec(rng.normal(size=3)).as_matrix()
-        inertia = R @ np.diag(principal) @ R.T
-        revolute = kind == "R"
-        rows.append(DHJoint(
-            name=f"j{i + 1}", type="revolute" if revolute else "prismatic",
-            a=rng.uniform(-0.3, 0.3), alpha=rng.uniform(-np.pi, np.pi),
-            d=rng.uniform(-0.3, 0.3), theta=rng.uniform(-np.pi, np.pi),
-            limits=(JointLimits(-np.pi, np.pi, 3.0, 20.0, 50.0) if revolute
-                    else JointLimits(-0.3, 0.3, 0.5, 5.0, 100.0)),
-            mass=mass, com=tuple(rng.uniform(-0.1, 0.1, size=3)),
-            inertia=(inertia[0, 0], inertia[1, 1], inertia[2, 2],
-                     inertia[0, 1], inertia[0, 2], inertia[1, 2]),
-            viscous=0.3 + 0.1 * i, coulomb=0.2 + 0.05 * i, armature=0.02 * (i + 1),
-        ))
-    return rows
-
-
 def _cases():
     out = {}
     for name, path in FILES.items():
         model = load_model(path)
         out[name] = (model, ref.DHTable(model.dh, model.tool_offset, model.payload,
                                         model.gravity))
-    table = _random_table(5)
+    table = random_dh_table(5, friction=True)
     offset = np.eye(4)
     offset[:3, :3] = Rotation.from_rotvec([0.3, -0.2, 0.5]).as_matrix()
     offset[:3, 3] = [0.02, -0.01, 0.05]

@@ -18,10 +18,11 @@ from dataclasses import replace
 import numpy as np
 import pinocchio as pin
 import pytest
+from random_chains import random_dh_table
 from scipy.spatial.transform import Rotation
 
 from planner import Joint, JointLimits, Payload, Robot, RobotModel
-from planner.dh import DHJoint, dh_model
+from planner.dh import dh_model
 from planner.pinocchio_model import to_pinocchio
 
 ARMS = ("chula2", "puma560", "random", "chain")
@@ -43,25 +44,8 @@ def _random_inertia(rng: np.random.Generator) -> tuple[float, tuple]:
 
 def _random_chain(seed: int, types: str = "RPRRPR") -> RobotModel:
     """A seeded random DH chain with physical inertias (boxes, rotated) and tilted gravity."""
-    rng = np.random.default_rng(seed)
-    joints = []
-    for i, kind in enumerate(types):
-        mass = rng.uniform(0.5, 3.0)
-        box = rng.uniform(0.05, 0.4, size=3)  # edge lengths [m]
-        principal = mass / 12 * (np.sum(box**2) - box**2)
-        R = Rotation.from_rotvec(rng.normal(size=3)).as_matrix()
-        inertia = R @ np.diag(principal) @ R.T
-        revolute = kind == "R"
-        joints.append(DHJoint(
-            name=f"j{i + 1}", type="revolute" if revolute else "prismatic",
-            a=rng.uniform(-0.3, 0.3), alpha=rng.uniform(-np.pi, np.pi),
-            d=rng.uniform(-0.3, 0.3), theta=rng.uniform(-np.pi, np.pi),
-            limits=(JointLimits(-np.pi, np.pi, 3.0, 20.0, 50.0) if revolute
-                    else JointLimits(-0.3, 0.3, 0.5, 5.0, 100.0)),
-            mass=mass, com=tuple(rng.uniform(-0.1, 0.1, size=3)),
-            inertia=(inertia[0, 0], inertia[1, 1], inertia[2, 2],
-                     inertia[0, 1], inertia[0, 2], inertia[1, 2]),
-        ))
+    joints = random_dh_table(seed, types)
+    rng = np.random.default_rng(seed + 1000)  # the gravity's direction
     gravity = rng.normal(size=3)
     return dh_model("random", joints, gravity=tuple(9.81 * gravity / np.linalg.norm(gravity)))
 

@@ -94,6 +94,18 @@ def run_child(phase: str, signum: int, out: Path, cache: Path | None = None,
                           cwd=out.parent)
 
 
+def earlier_result(tmp_path):
+    """A good plan written to ``runs/out`` first: (runs, out, each file's bytes)."""
+    from planner.cli import main
+
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    out = runs / "out"
+    assert main(["plan", str(REFERENCE), "--out", str(out), "--intervals", "10",
+                 "--no-animation", "--quiet"]) == 0
+    return runs, out, {p.name: p.read_bytes() for p in out.iterdir()}
+
+
 @pytest.mark.parametrize("phase", list(PHASES))
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_a_signal_at_any_phase(phase, signum, tmp_path):
@@ -115,14 +127,7 @@ def test_a_signal_whose_interrupt_was_lost_still_ends_the_plan(phase, signum, tm
     """CasADi's Python bindings can drop the KeyboardInterrupt of a signal (an operator
     asks its operands for their shape and clears what that raised): the signal still ends
     the plan with 130 / 143, before the next solve or before anything is moved into place."""
-    runs = tmp_path / "runs"
-    runs.mkdir()
-    out = runs / "out"
-    from planner.cli import main
-
-    assert main(["plan", str(REFERENCE), "--out", str(out), "--intervals", "10",
-                 "--no-animation", "--quiet"]) == 0
-    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    runs, out, before = earlier_result(tmp_path)
     run = run_child(phase, signum, out, lost=True)
     assert run.returncode == 128 + int(signum), run.stderr
     lines = run.stderr.strip().splitlines()
@@ -132,14 +137,7 @@ def test_a_signal_whose_interrupt_was_lost_still_ends_the_plan(phase, signum, tm
 
 
 def test_an_interrupted_write_keeps_the_earlier_result(tmp_path):
-    runs = tmp_path / "runs"
-    runs.mkdir()
-    out = runs / "out"
-    from planner.cli import main
-
-    assert main(["plan", str(REFERENCE), "--out", str(out), "--intervals", "10",
-                 "--no-animation", "--quiet"]) == 0
-    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    runs, out, before = earlier_result(tmp_path)
     run = run_child("writing", signal.SIGTERM, out)
     assert run.returncode == 143, run.stderr
     assert [p.name for p in runs.iterdir()] == ["out"]
