@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from pinocchio_oracle import relative, symmetric, worst_differences
 
 import planner
 from planner.cli import main
@@ -58,23 +59,6 @@ def _states(robot: planner.Robot, seed: int):
     return q, qd, qdd
 
 
-def _friction(robot: planner.Robot, qd: np.ndarray) -> np.ndarray:
-    j = robot.model.joints
-    return (np.array([x.viscous for x in j]) * qd
-            + np.array([x.coulomb for x in j])
-            * np.tanh(qd / np.array([x.coulomb_width for x in j])))
-
-
-def _relative(ours, theirs) -> float:
-    ours, theirs = np.asarray(ours), np.asarray(theirs)
-    return float(np.max(np.abs(ours - theirs)) / max(1.0, np.max(np.abs(theirs))))
-
-
-def _symmetric(upper: np.ndarray) -> np.ndarray:
-    upper = np.triu(upper)
-    return upper + np.triu(upper, 1).T
-
-
 @pytest.mark.parametrize("which", ["chula2", "puma560", "friction", "tooled"])
 def test_pinocchio_reads_the_models_dynamics(which, arms, tmp_path):
     robot = arms[which]
@@ -84,28 +68,13 @@ def test_pinocchio_reads_the_models_dynamics(which, arms, tmp_path):
     # (URDF has no gravity tag: Pinocchio's default is the models')
     assert np.array_equal(pm.gravity.linear, np.array(robot.model.gravity))
     pm.armature = np.array([j.armature for j in robot.model.joints])  # not in URDF
-    data = pm.createData()
-    fid = pm.getFrameId(TOOL_LINK)
     q, qd, qdd = _states(robot, 11)
-    fk, J, tau, M = [], [], [], []
-    for qk, qdk, qddk in zip(q, qd, qdd, strict=True):
-        pin.forwardKinematics(pm, data, qk)
-        fk.append(pin.updateFramePlacement(pm, data, fid).homogeneous.copy())
-        J.append(pin.computeFrameJacobian(pm, data, qk, fid,
-                                          pin.ReferenceFrame.LOCAL_WORLD_ALIGNED).copy())
-        tau.append(pin.rnea(pm, data, qk, qdk, qddk).copy())
-        M.append(_symmetric(pin.crba(pm, data, qk)))
-    tau = np.array(tau) + _friction(robot, qd)
-    worst = {
-        "fk": _relative(robot.fk_batch(q), fk),
-        "jacobian": _relative([robot.jacobian(qk) for qk in q], J),
-        "rnea": _relative(robot.rnea_batch(q, qd, qdd), tau),
-        "mass matrix": _relative([robot.mass_matrix(qk) for qk in q], M),
-    }
+    worst = worst_differences(robot, pm, TOOL_LINK, q, qd, qdd)
     assert max(worst.values()) <= TOL, worst
     if which == "puma560":  # the armature matters here: without it Pinocchio differs
         pm.armature = np.zeros(robot.n)
-        assert _relative(robot.mass_matrix(q[0]), _symmetric(pin.crba(pm, data, q[0]))) > 1e-3
+        assert relative(robot.mass_matrix(q[0]),
+                        symmetric(pin.crba(pm, pm.createData(), q[0]))) > 1e-3
 
 
 @pytest.mark.parametrize("which", ["chula2", "puma560", "friction", "tooled"])
@@ -127,12 +96,12 @@ def test_the_planner_reads_it_back_as_the_same_model(which, arms, tmp_path):
             b.limits.lower, b.limits.upper, b.limits.velocity, b.limits.effort)
     q, qd, qdd = _states(robot, 5)
     worst = {
-        "fk": _relative(back.fk_batch(q), original.fk_batch(q)),
-        "frames": _relative([back.frames(qk) for qk in q], [original.frames(qk) for qk in q]),
-        "jacobian": _relative([back.jacobian(qk) for qk in q],
+        "fk": relative(back.fk_batch(q), original.fk_batch(q)),
+        "frames": relative([back.frames(qk) for qk in q], [original.frames(qk) for qk in q]),
+        "jacobian": relative([back.jacobian(qk) for qk in q],
                               [original.jacobian(qk) for qk in q]),
-        "rnea": _relative(back.rnea_batch(q, qd, qdd), original.rnea_batch(q, qd, qdd)),
-        "mass matrix": _relative([back.mass_matrix(qk) for qk in q],
+        "rnea": relative(back.rnea_batch(q, qd, qdd), original.rnea_batch(q, qd, qdd)),
+        "mass matrix": relative([back.mass_matrix(qk) for qk in q],
                                  [original.mass_matrix(qk) for qk in q]),
     }
     assert max(worst.values()) <= TOL, worst

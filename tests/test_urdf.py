@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from pinocchio_oracle import friction, relative, worst_differences
 
 import planner
 from planner.errors import InputError
@@ -26,9 +27,9 @@ from planner.problem import JointTarget, Problem
 # example-robot-data (pip) installs its files, no module, under the cmeel prefix
 ROBOTS = (Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix" / "share"
           / "example-robot-data" / "robots")
-if not ROBOTS.is_dir():
-    pytest.skip("example-robot-data is not installed (pip install -e .[dev])",
-                allow_module_level=True)
+if not ROBOTS.is_dir():  # a dev dependency: its absence is a failure, not a skip
+    raise RuntimeError(f"example-robot-data is not installed (no {ROBOTS}): "
+                       "pip install -e .[dev]")
 UR5 = ROBOTS / "ur_description" / "urdf" / "ur5_robot.urdf"
 PANDA = ROBOTS / "panda_description" / "urdf" / "panda.urdf"
 COUNT = 1000
@@ -73,40 +74,12 @@ def _states(robot: planner.Robot, seed: int):
     return q, qd, qdd
 
 
-def _friction(robot: planner.Robot, qd: np.ndarray) -> np.ndarray:
-    j = robot.model.joints
-    return (np.array([x.viscous for x in j]) * qd
-            + np.array([x.coulomb for x in j]) * np.tanh(qd / np.array([x.coulomb_width
-                                                                        for x in j])))
-
-
-def _relative(ours, theirs) -> float:
-    ours, theirs = np.asarray(ours), np.asarray(theirs)
-    return float(np.max(np.abs(ours - theirs)) / max(1.0, np.max(np.abs(theirs))))
-
-
 @pytest.mark.parametrize("which", ["ur5", "panda"])
 def test_dynamics_match_pinocchio(which, request):
     robot, tip = request.getfixturevalue(which)
     pm, data = _oracle(robot, UR5 if which == "ur5" else PANDA)
-    fid = pm.getFrameId(tip)
     q, qd, qdd = _states(robot, 3)
-    fk = np.array([pin.updateFramePlacement(pm, data, fid).homogeneous
-                   for qk in q if pin.forwardKinematics(pm, data, qk) is None])
-    J = np.array([pin.computeFrameJacobian(pm, data, qk, fid,
-                                           pin.ReferenceFrame.LOCAL_WORLD_ALIGNED) for qk in q])
-    tau = np.array([pin.rnea(pm, data, *s) for s in zip(q, qd, qdd, strict=True)])
-    tau += _friction(robot, qd)
-    M = []
-    for qk in q:
-        upper = np.triu(pin.crba(pm, data, qk))
-        M.append(upper + np.triu(upper, 1).T)
-    worst = {
-        "fk": _relative(robot.fk_batch(q), fk),
-        "jacobian": _relative([robot.jacobian(qk) for qk in q], J),
-        "rnea": _relative(robot.rnea_batch(q, qd, qdd), tau),
-        "mass matrix": _relative([robot.mass_matrix(qk) for qk in q], M),
-    }
+    worst = worst_differences(robot, pm, tip, q, qd, qdd)
     assert max(worst.values()) <= REL, worst
 
 
@@ -136,8 +109,8 @@ def test_plan_efforts_equal_pinocchio_rnea(ur5, tmp_path):
     assert len(rows) > 10
     pm, data = _oracle(robot, UR5)
     tau = np.array([pin.rnea(pm, data, *s) for s in zip(q, qd, qdd, strict=True)])
-    tau += _friction(robot, qd)
-    assert _relative(effort, tau) <= REL
+    tau += friction(robot, qd)
+    assert relative(effort, tau) <= REL
 
 
 def test_wrapped_urdf_adds_tool_limits_and_friction(tmp_path):
@@ -216,7 +189,7 @@ def test_real_file_noise_loads_and_fixed_branches_merge(tmp_path):
     data = pm.createData()
     q, qd, qdd = np.array([0.3, -2.0]), np.array([0.5, 1.0]), np.array([1.0, -2.0])
     q_pin = np.array([q[0], np.cos(q[1]), np.sin(q[1])])  # a continuous joint: cos, sin
-    theirs = pin.rnea(pm, data, q_pin, qd, qdd) + _friction(robot, qd)
+    theirs = pin.rnea(pm, data, q_pin, qd, qdd) + friction(robot, qd)
     np.testing.assert_allclose(robot.rnea(q, qd, qdd), theirs, rtol=0, atol=1e-12)
 
 
