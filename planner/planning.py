@@ -86,9 +86,9 @@ def plan(problem: Problem | str | os.PathLike, *,
 
 def singular_retry(problem: Problem, solve: Method, failed: PlanResult,
                    progress: Callable[[dict], None] | None) -> PlanResult:
-    """When a collocation plan with a tool target fails in the solver, and a tool target
-    is reachable only at a singular configuration (full reach), plan again with that
-    target as the joint positions that reach it
+    """When a collocation plan with a tool target fails in the solver, and a tool
+    target's inverse kinematics is a singular configuration (full reach), plan again
+    with that target as those joint positions
     (:func:`~planner.collocation.ik.singular_targets_pinned`): that result when it
     solves (with the original problem and a note), else ``failed``."""
     if problem.method != "collocation" or not any(

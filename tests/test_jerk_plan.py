@@ -1,5 +1,5 @@
 """Jerk and effort-rate limits through the files and ``planner.plan``: the keys of model
-and scenario files, the dispatch to the jerk-limited methods, the check kinds, and the
+and scenario files, the methods that plan them, the check kinds, and the
 exported files against independent references (finite differences of the samples at
 1 kHz, Pinocchio's rnea, a closed-form cubic)."""
 

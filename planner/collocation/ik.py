@@ -121,9 +121,11 @@ SINGULAR_RATIO = 1e-6  # smallest / largest singular value of the tool's positio
 
 
 def singular_targets_pinned(problem) -> tuple[object | None, list[str]]:
-    """``problem`` with every tool target (via points, goal) that the arm reaches only
-    at a singular configuration replaced by that configuration's joint positions, and a
-    note per target; (None, []) when there is none.
+    """``problem`` with every tool target (via points, goal) whose inverse kinematics
+    (the solution nearest the point before) is a singular configuration replaced by
+    those joint positions, and a note per target; (None, []) when there is none. (Other
+    configurations that reach the target are not looked for: at full reach there are
+    none; elsewhere the plan is one of the ways to the target, and the note says so.)
 
     A tool position at the edge of the workspace (full reach: the elbow straight, the
     quill at its end) is reached at a single, singular configuration: the rows that
@@ -149,8 +151,9 @@ def singular_targets_pinned(problem) -> tuple[object | None, list[str]]:
             targets[i] = JointTarget(positions=q)
             changed = True
             where = "the goal" if i == len(targets) - 1 else f"via point {i + 1}"
-            notes.append(f"{where}'s tool target is reached only at a singular "
-                         f"configuration (full reach); planned to its IK joint positions "
+            notes.append(f"{where}'s tool target is reached by inverse kinematics at a "
+                         f"singular configuration (full reach?), where the tool rows lose "
+                         f"rank; planned to those joint positions "
                          f"[{', '.join(f'{v:.6g}' for v in q)}] (tool within {err:.2g} m)")
         reference = q
     if not changed:

@@ -8,7 +8,8 @@ container upright, say).
   angle on the dense grid and tightens ``f`` where it is exceeded.
 - Retiming: the tilt depends on the path's geometry only, not on its timing: a path
   that leaves the cone on any sample of the check's grid of the path is refused
-  before it is timed (:meth:`ToolTiltLimit.path_failure`).
+  before it is timed (:meth:`ToolTiltLimit.path_failure`: 41 samples on every piece of
+  the path's spline; the timed trajectory is then checked between points as usual).
 
 Usage is the angle between the approach axis and ``axis`` over ``A``.
 """

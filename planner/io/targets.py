@@ -67,7 +67,7 @@ def read_target(r: Reader, robot: Robot, limits: Limits, *, joint_only: bool = F
         if outward:
             _raise_at(r, "velocities", r.data["velocities"], outward[0], outward[1])
     qdd = None
-    if r.has("accelerations"):  # used by the jerk-limited methods only
+    if r.has("accelerations"):  # used under jerk or effort-rate limits only
         if not limits.has_rates:
             r.error("accelerations of a point are used only with jerk or effort-rate limits "
                     "(limits.jerk, limits.effort_rate); without them they are free",
