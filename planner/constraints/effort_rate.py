@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from planner.constraints.base import JointBound, bound_fraction, register_constraint
-from planner.constraints.jerk import grid_jerk, interval_jerks
+from planner.constraints.jerk import grid_jerk, interval_jerks, jerk_values
 
 
 def effort_rate_of(model, q, qd, qdd, qddd):
@@ -54,9 +54,8 @@ class EffortRateLimit(JointBound):
             points = [(start, jerks[0]), (mid, 0.5 * (jerks[0] + jerks[1])), (end, jerks[1])]
         return ca.vertcat(*[effort_rate_of(model, *point, jerk) * p for point, jerk in points])
 
-    def row_items(self, model, scheme):
-        points = 2 if scheme.name == "trapezoidal" else 3
-        return np.tile(np.arange(model.n), points)
+    def row_items(self, model, scheme):  # both ends, and the midpoint of a linear jerk
+        return np.tile(np.arange(model.n), jerk_values(scheme) + 1)
 
 
 EFFORT_RATE = register_constraint(EffortRateLimit())

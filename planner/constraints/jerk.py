@@ -26,6 +26,13 @@ def grid_jerk(grid) -> np.ndarray:
     return grid.evaluate(grid.trajectory.qdd_poly.derivative())
 
 
+def jerk_values(scheme) -> int:
+    """How many jerk values :func:`interval_jerks` gives for ``scheme``: 1 where its
+    acceleration is linear on an interval (the jerk constant), 2 where it is quadratic."""
+    degree = len(scheme.acceleration_coefficients(0.0, 0.0, 0.0, 1.0)) - 1
+    return 1 if degree == 1 else 2
+
+
 def interval_jerks(scheme, start, mid, end, h) -> list:
     """The jerk of one interval's acceleration polynomial at its start and (when it is
     not constant) its end: a list of one or two columns of n."""
@@ -52,8 +59,7 @@ class JerkLimit(JointBound):
         return ca.vertcat(*[j * p for j in interval_jerks(scheme, start, mid, end, h)])
 
     def row_items(self, model, scheme):
-        ends = 1 if scheme.name == "trapezoidal" else 2
-        return np.tile(np.arange(model.n), ends)
+        return np.tile(np.arange(model.n), jerk_values(scheme))
 
 
 JERK = register_constraint(JerkLimit())
