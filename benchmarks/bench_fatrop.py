@@ -31,6 +31,11 @@ Part 3 (``--planner``): the planner's own path, ``planner.collocation.solve`` wi
 ``collocation.solver`` ipopt and fatrop on the shipped joint-space scenarios
 (trapezoidal; IPOPT also with the scenarios' Hermite–Simpson), cold and warm.
 
+Part 5 (``--rockit``): re-solves of the reference problem at N = 100 against rockit
+(multiple shooting) with FATROP (``ocp_rockit.py``), in one process: rockit's
+``ocp.solve()`` again, the planner's ``planner.plan`` of the same problem again (from its
+remembered solution) and with that memory emptied (warm NLP, IPOPT from the guess).
+
 Part 4 (``--jerk``): the same on the jerk reference problem
 (``scenarios/reference_jerk.yaml``, trapezoidal), whose jerk limit is interval rows of
 the constraint list in both transcriptions.
@@ -394,6 +399,114 @@ def planner_report() -> str:
     return "\n".join(lines) + "\n"
 
 
+# -- re-solves: the planner against rockit (multiple shooting) with FATROP ------------
+
+def rockit_case(N: int = 100, reps: int = 5) -> dict:
+    """One process, the reference problem at N = 100: rockit's OCP with FATROP
+    (``ocp_rockit.py``) built and solved, then solved again (from its guess, and from
+    its solution with its multipliers); the planner's
+    ``planner.plan`` (Hermite–Simpson) planned, then planned again (*remembered*: the
+    same problem starts from its own solution, ``planner.collocation.solutions``) and
+    planned with that memory emptied first (*warm NLP*: NLP and solver built, IPOPT from
+    the guess). The re-solves alternate, so that they meet the same load."""
+    from ocp_rockit import rockit_reference
+
+    import planner
+    from planner import caches
+    from planner.scenario import with_options
+
+    problem = with_options(planner.load_scenario(SCENARIO), intervals=N,
+                           scheme="hermite_simpson")
+    t0 = time.perf_counter()
+    first = planner.plan(problem)
+    planner_first = time.perf_counter() - t0
+    ocp, duration, build = rockit_reference(problem, N)
+    t0 = time.perf_counter()
+    sol = ocp.solve()
+    rockit_first = time.perf_counter() - t0
+    opti = ocp._method.opti  # rockit's CasADi Opti: its variables and multipliers
+    x_opt, lam_opt = opti.value(opti.x), opti.value(opti.lam_g)
+    x_guess = opti.value(opti.x, opti.initial())
+    walls = {"rockit": [], "rockit_warm": [], "remembered": [], "warm_nlp": []}
+    cpus = {k: [] for k in walls}
+    solve_times = {"remembered": [], "warm_nlp": []}
+    out = {}
+    for _ in range(reps):
+        for what in walls:
+            if what == "warm_nlp":
+                caches.clear("collocation.solutions")
+            c0, w0 = time.process_time(), time.perf_counter()
+            if what.startswith("rockit"):
+                if what == "rockit_warm":  # from its own solution and multipliers
+                    opti.set_initial(opti.x, x_opt)
+                    opti.set_initial(opti.lam_g, lam_opt)
+                else:  # from the straight-line guess, as the first solve
+                    opti.set_initial(opti.x, x_guess)
+                    opti.set_initial(opti.lam_g, 0 * lam_opt)
+                sol = ocp.solve()
+            else:
+                r = planner.plan(problem)
+            walls[what].append(time.perf_counter() - w0)
+            cpus[what].append(time.process_time() - c0)
+            if what.startswith("rockit"):
+                out[what] = {"duration": float(sol.value(duration)),
+                             "iterations": int(sol.stats["iter_count"]),
+                             "success": bool(sol.stats["success"])}
+            else:
+                solve_times[what].append(r.solve_time)
+                out[what] = {"duration": r.duration, "iterations": r.iterations,
+                             "success": r.success, "status": str(r.status)}
+    for what in walls:
+        out[what].update(wall=min(walls[what]), wall_median=statistics.median(walls[what]),
+                         cpu=min(cpus[what]))
+        if what in solve_times:
+            out[what]["solve_time"] = min(solve_times[what])
+    out["first"] = {"planner": planner_first, "planner_duration": first.duration,
+                    "rockit_build": build, "rockit_first": rockit_first}
+    return out
+
+
+def rockit_report() -> str:
+    load_start = ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    r = run("rockit")
+    lines = [machine(["casadi", "numpy", "rockit-meco"]), "",
+             f"Load average {load_start} at the start. One process: the reference problem "
+             "at N = 100, rockit (multiple shooting, RK4, FATROP, tol 1e-8, "
+             "`benchmarks/ocp_rockit.py`) and the planner (`planner.plan`, "
+             "Hermite–Simpson, its own tolerance, the check between points, the accuracy "
+             "verification and the TOPPRA baseline included). Each was solved once, then "
+             "the four re-solves below ran 5 times each, alternating; min and median "
+             "wall, min CPU of the call [s]. *Remembered*: `planner.plan` of the same "
+             "problem again, started from its remembered solution; *warm NLP*: the "
+             "same with that memory emptied first (NLP and IPOPT solver built, IPOPT "
+             "from the guess).", ""]
+    if "error" in r:
+        return "\n".join(lines + [f"error: {r['error']}"]) + "\n"
+    lines += ["| re-solve | success | iterations | duration [s] | vs 0.620196 | "
+              "wall min / median [s] | CPU min [s] | IPOPT phase (`solve_time`) min [s] | "
+              "wall min / rockit's |",
+              "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+    base = r["rockit"]["wall"]
+    names = {"rockit": "rockit + FATROP, `ocp.solve()` again",
+             "rockit_warm": "rockit + FATROP from its solution and multipliers",
+             "remembered": "planner, remembered", "warm_nlp": "planner, warm NLP"}
+    for what, label in names.items():
+        x = r[what]
+        st = f"{x['solve_time']:.3f}" if "solve_time" in x else "–"
+        lines.append(f"| {label} | {x['success']} | {x['iterations']} | "
+                     f"{x['duration']:.6f} | {pct(x['duration'])} | {x['wall']:.3f} / "
+                     f"{x['wall_median']:.3f} | {x['cpu']:.3f} | {st} | "
+                     f"{x['wall'] / base:.2f} |")
+    f = r["first"]
+    load_end = ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    lines += ["", f"First solves in that process: the planner's first `plan` "
+              f"{f['planner']:.2f} s (kernels from the kernel cache); rockit's build "
+              f"{f['rockit_build']:.2f} s and first solve {f['rockit_first']:.2f} s "
+              f"(FATROP's structure detection and CasADi's expansion). Load average at "
+              f"the end: {load_end}."]
+    return "\n".join(lines) + "\n"
+
+
 JERK_RUNS = (("ipopt", "trapezoidal"), ("fatrop", "trapezoidal"))
 
 
@@ -494,6 +607,9 @@ def main() -> None:
                         "on the shipped joint-space scenarios")
     p.add_argument("--aim", action="store_true",
                    help="only the warm N = 100 solves against the 0.1 s aim")
+    p.add_argument("--rockit", action="store_true",
+                   help="only the re-solves of the reference problem against rockit "
+                        "(multiple shooting) with FATROP, in one process")
     p.add_argument("--jerk", action="store_true",
                    help="only collocation.solver ipopt against fatrop on the jerk reference "
                         "problem (scenarios/reference_jerk.yaml)")
@@ -504,6 +620,13 @@ def main() -> None:
         print(text)
         if not args.no_write:
             write_section("bench_fatrop_jerk", text)
+        return
+    if args.rockit:
+        text = ("## Re-solves against rockit with FATROP (`benchmarks/bench_fatrop.py "
+                "--rockit`)\n\n" + rockit_report())
+        print(text)
+        if not args.no_write:
+            write_section("bench_fatrop_rockit", text)
         return
     if args.planner:
         text = ("## IPOPT against FATROP through the planner (`benchmarks/bench_fatrop.py "
@@ -525,6 +648,9 @@ def main() -> None:
             return
         if args.one[0] == "planner":
             print(json.dumps(planner_case(*args.one[1:4])))
+            return
+        if args.one[0] == "rockit":
+            print(json.dumps(rockit_case()))
             return
         if args.one[0] == "aim":
             print(json.dumps(aim_case(args.one[1], args.one[2])))

@@ -19,6 +19,7 @@ from planner.dynamics import tool_transform_expr
 from planner.model import RobotModel, range_middle, range_scale
 from planner.problem import ToolTarget
 from planner.robot import Robot
+from planner.threads import limit_blas_threads
 
 IK_OUTPUT: list[str] = []  # what the IK's CasADi and IPOPT printed (not the terminal)
 _OPTIONS = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
@@ -48,6 +49,7 @@ def _ik_solver(model: RobotModel, with_axis: bool) -> ca.Function:
         g += [ca.dot(frame[:3], a), ca.dot(frame[3:6], a), ca.dot(frame[6:], a)]
     f = ca.sumsqr((q - ref) / scale)
     nlp = {"x": q, "p": ca.vertcat(ref, scale, pos, frame), "f": f, "g": ca.vertcat(*g)}
+    limit_blas_threads()
     return ca.nlpsol("plc_ik", "ipopt", nlp, dict(_OPTIONS, expand=True))
 
 

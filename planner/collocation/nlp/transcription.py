@@ -34,6 +34,7 @@ from planner.collocation.nlp.compiled import compiled_clearance, compiled_kernel
 from planner.collocation.nlp.constraints import add_constraint_blocks
 from planner.collocation.nlp.kernels import Kernels, build_kernels
 from planner.collocation.nlp.structure import Layout, Structure
+from planner.threads import limit_blas_threads
 
 
 @dataclass(eq=False)
@@ -57,6 +58,7 @@ class BuiltNLP:
 
     def make_solver(self, name: str, options: dict) -> ca.Function:
         """A new IPOPT solver of this NLP with ``options`` (CasADi nlpsol options)."""
+        limit_blas_threads()
         opts = dict(options)
         opts.update(grad_f=self.nlp.grad_f, jac_g=self.nlp.jac_g, hess_lag=self.nlp.hess_lag)
         return ca.nlpsol(f"collocation_{name}", "ipopt", self.nlp.nlp, opts)

@@ -50,6 +50,7 @@ from planner.retime.jerk.path_expr import path_derivatives_expr
 from planner.retime.path import JointPath, make_gridpoints
 from planner.retime.profile import node_times, run_toppra
 from planner.robot import Robot
+from planner.threads import limit_blas_threads
 from planner.trajectory import LimitUsage, Samples, Trajectory, compute_limit_usage
 
 DENSE = 20  # samples per piece of the dense check
@@ -193,6 +194,7 @@ class _Timing:
                 "ipopt.mu_init": 1e-2}
         if with_rate:  # exact second derivatives of d tau/dt cost more than they save
             opts["ipopt.hessian_approximation"] = "limited-memory"
+        limit_blas_threads()
         self.solver = ca.nlpsol("jerk_retime", "ipopt", nlp, opts)
 
     def row_bounds(self, bounds: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
