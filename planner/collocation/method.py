@@ -166,6 +166,8 @@ class CollocationSolve(MethodSolve):
         self._trajectory: Trajectory | None = None
         self.refinements = 0  # mesh refinements before this object's mesh
         self.interval_error: np.ndarray | None = None  # per interval, after verify()
+        # its position part (relative to the largest joint step), after verify()
+        self.interval_error_position: np.ndarray | None = None
         self.last_check: Check | None = None
         self.remembered: Remembered | None = None  # where the first solve starts, if set
         # the previous mesh's end, whose multipliers start the first solve (refine())
@@ -338,6 +340,7 @@ class CollocationSolve(MethodSolve):
         d = defects(scheme, sol)
         ie = integration_error(self.problem.robot, scheme, sol)
         self.interval_error = ie["per_interval"]
+        self.interval_error_position = ie["per_interval_position"]
         weight = setting(self.problem, "regularization") \
             if self.built.structure.regularized else 0.0
         lim = self.limits
@@ -388,6 +391,10 @@ class CollocationSolve(MethodSolve):
                 f"mesh: round {nxt.refinements}, {current.built.layout.N} -> "
                 f"{mesh.intervals} intervals ({why_refined(result)}); solved again from the "
                 "previous solution" + CARRIED_WORDS[start]]
+            if mesh.capped:
+                nxt.notes.append(f"mesh: round {nxt.refinements} stopped at {mesh.capped}; "
+                                 "the intervals still above the accuracy wait for the next "
+                                 "round, the worst split first")
             result = nxt.run_mesh()
             history.append(result)
             solves.append(nxt)
@@ -562,6 +569,10 @@ DEFECT_TOLERANCE = 1e-6  # largest accepted residual of the scheme's equations [
 # the safer guess: more pieces).
 ERROR_ORDER = {"hermite_simpson": 3.0, "trapezoidal": 2.0}
 MAX_SPLIT = 8  # most pieces one interval is split into per round
+# The most a round may multiply the intervals by: a round's solve costs about its
+# intervals times its iterations, and splits beyond this wait for the next round (the
+# worst intervals first; the round's note says so).
+ROUND_GROWTH = 2.0
 
 
 @dataclass(frozen=True)
@@ -572,10 +583,13 @@ class Mesh:
         phase_intervals: intervals in each phase.
         fractions: (N,) each interval's share of its phase duration (summing to 1 per
             phase).
+        capped: the cap that left splits out of this mesh ('' when none did): the
+            refinement says so in its note.
     """
 
     phase_intervals: tuple[int, ...]
     fractions: np.ndarray
+    capped: str = ""
 
     @property
     def intervals(self) -> int:
@@ -629,34 +643,47 @@ def refined_mesh(solve: CollocationSolve, result: PlanResult) -> Mesh | None:
     An interval whose relative integration error ``e`` exceeds the tolerance ``A`` is
     split into ``ceil((e / (A / 2)) ** (1 / order))`` equal pieces (2 to
     :data:`MAX_SPLIT`); an interval where the check between points found a limit
-    exceeded is split in two. The worst intervals go first when
-    ``collocation.max_intervals`` caps the total. None when nothing can be split.
+    exceeded is split in two. ``e`` is the error the interval will have on the new mesh
+    as far as the split itself decides it (:func:`predicted_errors`): the position part
+    of the relative error is measured against the largest joint step of the whole
+    motion, which shrinks when the interval holding it is split, so an interval left
+    whole can rise above ``A`` by the split of another and is split in the same round.
+    The worst intervals go first when ``collocation.max_intervals`` or the growth of one
+    round (:data:`ROUND_GROWTH` times the intervals) caps the total; the mesh's
+    ``capped`` says which cap left splits out. None when nothing can be split.
     """
     lay = solve.built.layout
     opts = solve.problem.collocation
     N = lay.N
     pieces = np.ones(N, int)
     err = getattr(solve, "interval_error", None)
+    score = None
     order = ERROR_ORDER.get(opts.scheme, 2.0)
     if err is not None and result.verification.get("checks", {}).get("accuracy") == FAIL:
         e = np.where(np.isfinite(err), err, 1e6)
-        over = e > opts.accuracy
-        want = np.ceil((e / (0.5 * opts.accuracy)) ** (1.0 / order))
-        pieces = np.where(over, np.clip(want, 2, MAX_SPLIT), 1).astype(int)
         if not np.isfinite(err).all():  # the integrator stopped: split everywhere
             pieces[:] = 2
+        else:
+            position = getattr(solve, "interval_error_position", None)
+            steps = joint_steps(solve.attempts[-1].solution) if solve.attempts else None
+            pieces, e = accuracy_pieces(e, position, steps, opts.accuracy, order)
+        score = e
     check = getattr(solve, "last_check", None)
     if check is not None:
         for kind in check.window:
             if not check.passed_kind(kind):
                 bad = np.any(check.over(kind), axis=1)
                 pieces = np.where(bad, np.maximum(pieces, 2), pieces)
-    room = opts.max_intervals - N
     extra = pieces - 1
-    if room <= 0 or not extra.any():
+    if opts.max_intervals - N <= 0 or not extra.any():
         return None
-    if extra.sum() > room:  # the worst intervals first
-        score = np.where(np.isfinite(err), err, 1e6) if err is not None else extra.astype(float)
+    room, capped = opts.max_intervals - N, ""
+    growth = int(np.ceil((ROUND_GROWTH - 1.0) * N))
+    if extra.sum() > min(room, growth):  # the worst intervals first
+        capped = "collocation.max_intervals" if room <= growth else \
+            f"one round's growth ({ROUND_GROWTH:g} times the intervals)"
+        room = min(room, growth)
+        score = score if score is not None else extra.astype(float)
         keep = np.zeros(N, int)
         for j in np.argsort(-score, kind="stable"):
             take = min(extra[j], room - keep.sum())
@@ -668,7 +695,56 @@ def refined_mesh(solve: CollocationSolve, result: PlanResult) -> Mesh | None:
     w = np.repeat(solve.fractions / pieces, pieces)
     phase_of = np.repeat(lay.phase_of, pieces)
     counts = tuple(int(c) for c in np.bincount(phase_of, minlength=lay.P))
-    return Mesh(counts, w)
+    return Mesh(counts, w, capped)
+
+
+def joint_steps(sol: Solution) -> np.ndarray:
+    """The largest joint step |q_{j+1} - q_j| of each interval [rad or m], shape (N,)."""
+    return np.max(np.abs(np.diff(sol.q, axis=0)), axis=1)
+
+
+def predicted_errors(error: np.ndarray, position: np.ndarray | None,
+                     steps: np.ndarray | None, pieces: np.ndarray) -> np.ndarray:
+    r"""The relative error each interval of the current mesh would show, still whole,
+    once the intervals are split into ``pieces``: the position part ``position`` (N,)
+    of ``error`` (N,) grows by the factor the largest joint step shrinks,
+    :math:`\max_j s_j / \max_j (s_j / p_j)` with the steps ``steps`` (N,) (a piece of
+    an interval is taken to move its share of the step, which can only overstate the
+    factor); the velocity part is over the largest joint speed, which more nodes can
+    only raise. Without the parts (``position`` or ``steps`` None) ``error`` as it is.
+    """
+    if position is None or steps is None or len(position) != len(error):
+        return error
+    largest = float(np.max(steps))
+    after = float(np.max(steps / pieces))
+    if largest <= 0.0 or after <= 0.0:
+        return error
+    pos = np.minimum(np.where(np.isfinite(position), position, error), error)
+    # the velocity part is the rest of the maximum: where the position part is smaller,
+    # the error is the velocity part
+    vel = np.where(pos < error, error, 0.0)
+    return np.maximum(pos * (largest / after), vel)
+
+
+def accuracy_pieces(error: np.ndarray, position: np.ndarray | None,
+                    steps: np.ndarray | None, accuracy: float, order: float
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """How many pieces each interval is split into for the accuracy ``accuracy``, and the
+    predicted errors they were chosen from (:func:`refined_mesh`): until no interval's
+    predicted error (:func:`predicted_errors`, with the splits chosen so far) exceeds
+    ``accuracy`` unless it is split, each one above is split into
+    ``ceil((e / (accuracy / 2)) ** (1 / order))`` pieces (2 to :data:`MAX_SPLIT`)."""
+    pieces = np.ones(len(error), int)
+    e = error
+    for _ in range(MAX_SPLIT * len(error)):  # pieces only grow, to MAX_SPLIT at most
+        e = predicted_errors(error, position, steps, pieces)
+        want = np.ceil((e / (0.5 * accuracy)) ** (1.0 / order))
+        new = np.where(e > accuracy, np.clip(want, 2, MAX_SPLIT), 1).astype(int)
+        new = np.maximum(new, pieces)
+        if np.array_equal(new, pieces):
+            break
+        pieces = new
+    return pieces, e
 
 
 def resampled_guess(traj: Trajectory, phase_durations: np.ndarray,

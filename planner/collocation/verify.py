@@ -74,7 +74,10 @@ def integration_error(robot: Robot, scheme: Scheme, sol: Solution, *,
 
     Returns:
         {'position', 'velocity', 'relative': float; 'per_interval': (N,) relative error
-        of each interval; 'success': bool; 'reason': str ('' on success)}.
+        of each interval, the larger of 'per_interval_position' (its largest position
+        error over the largest |q| step of the whole motion) and 'per_interval_velocity'
+        (its largest velocity error over the largest |qd|), each (N,); 'success': bool;
+        'reason': str ('' on success)}.
     """
     tau, tau_mid = point_efforts(robot, sol)
     effort = scheme.effort_ppoly(sol.t, tau, tau_mid)
@@ -106,18 +109,23 @@ def integration_error(robot: Robot, scheme: Scheme, sol: Solution, *,
     if out is None or not out.success or not np.all(np.isfinite(out.y[:, -1])):
         reason = reason or "the integration check met a NaN or infinite state"
         return {"position": np.inf, "velocity": np.inf, "relative": np.inf,
-                "per_interval": np.full(N, np.inf), "success": False, "reason": reason}
+                "per_interval": np.full(N, np.inf), "per_interval_position": np.full(N, np.inf),
+                "per_interval_velocity": np.full(N, np.inf), "success": False,
+                "reason": reason}
     end = out.y[:, -1].reshape(2, N, n)
     err_q = np.abs(end[0] - sol.q[1:])
     err_v = np.abs(end[1] - sol.qd[1:])
     dq = max(float(np.max(np.abs(np.diff(sol.q, axis=0)))), 1e-12)
     vmax = max(float(np.max(np.abs(sol.qd))), 1e-12)
-    per = np.maximum(err_q.max(axis=1) / dq, err_v.max(axis=1) / vmax)
+    per_q, per_v = err_q.max(axis=1) / dq, err_v.max(axis=1) / vmax
+    per = np.maximum(per_q, per_v)
     return {
         "position": float(err_q.max()),
         "velocity": float(err_v.max()),
         "relative": float(per.max()),
         "per_interval": per,
+        "per_interval_position": per_q,
+        "per_interval_velocity": per_v,
         "success": True,
         "reason": "",
     }
