@@ -569,10 +569,11 @@ DEFECT_TOLERANCE = 1e-6  # largest accepted residual of the scheme's equations [
 # the safer guess: more pieces).
 ERROR_ORDER = {"hermite_simpson": 3.0, "trapezoidal": 2.0}
 MAX_SPLIT = 8  # most pieces one interval is split into per round
-# The most a round may multiply the intervals by: a round's solve costs about its
-# intervals times its iterations, and splits beyond this wait for the next round (the
-# worst intervals first; the round's note says so).
+# The most a round may multiply the intervals by (or add ROUND_MIN_ADDED, when more): a
+# round's solve costs about its intervals times its iterations, and splits beyond this
+# wait for the next round (the worst intervals first; the round's note says so).
 ROUND_GROWTH = 2.0
+ROUND_MIN_ADDED = 50
 
 
 @dataclass(frozen=True)
@@ -649,7 +650,8 @@ def refined_mesh(solve: CollocationSolve, result: PlanResult) -> Mesh | None:
     motion, which shrinks when the interval holding it is split, so an interval left
     whole can rise above ``A`` by the split of another and is split in the same round.
     The worst intervals go first when ``collocation.max_intervals`` or the growth of one
-    round (:data:`ROUND_GROWTH` times the intervals) caps the total; the mesh's
+    round (:data:`ROUND_GROWTH` times the intervals, or :data:`ROUND_MIN_ADDED` more)
+    caps the total; the mesh's
     ``capped`` says which cap left splits out. None when nothing can be split.
     """
     lay = solve.built.layout
@@ -678,10 +680,11 @@ def refined_mesh(solve: CollocationSolve, result: PlanResult) -> Mesh | None:
     if opts.max_intervals - N <= 0 or not extra.any():
         return None
     room, capped = opts.max_intervals - N, ""
-    growth = int(np.ceil((ROUND_GROWTH - 1.0) * N))
+    growth = max(int(np.ceil((ROUND_GROWTH - 1.0) * N)), ROUND_MIN_ADDED)
     if extra.sum() > min(room, growth):  # the worst intervals first
-        capped = "collocation.max_intervals" if room <= growth else \
-            f"one round's growth ({ROUND_GROWTH:g} times the intervals)"
+        capped = "collocation.max_intervals" if room <= growth else (
+            f"one round's growth ({ROUND_GROWTH:g} times the intervals, or "
+            f"{ROUND_MIN_ADDED} more)")
         room = min(room, growth)
         score = score if score is not None else extra.astype(float)
         keep = np.zeros(N, int)
