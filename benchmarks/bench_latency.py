@@ -8,8 +8,10 @@ interleaved repetition by repetition so that a change of the machine's load hits
 alike; the table gives the minimum and the median over the repetitions. The phases of a
 plan come from its own ``meta.timings`` (``trajectory.json``); "start and imports" is the
 rest of the process's wall time (interpreter start, imports, argument parsing, printing,
-exit). The naive script (``benchmarks/ocp_plain.py``) builds the same Hermite–Simpson NLP
-in plain CasADi SX and solves it with IPOPT, writing nothing. The compiled kernels'
+exit). The naive script is the lean one a user would write: it imports CasADi, reads the
+model with ``planner.io.load_robot`` for its dynamics, builds the same Hermite–Simpson NLP
+in plain CasADi SX (``benchmarks/ocp_plain.py``, IPOPT's default options) and solves it
+once, checking and writing nothing. The compiled kernels'
 disk cache is warm (one untimed plan runs first).
 """
 
@@ -32,16 +34,16 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "reference.yaml"
 PLANNER = [sys.executable, "-m", "planner.cli"]
 PHASES = ("load", "build", "solve", "baseline", "write")
+# the lean script a user would write: import, build the same NLP in plain CasADi, one
+# IPOPT solve, nothing else (the planner only reads the model file for the dynamics)
 NAIVE = """
 import sys
 sys.path.insert(0, {bench!r})
 import numpy as np
-import planner
+from planner.io import load_robot
 from ocp_plain import plain_hermite_simpson
-problem = planner.load_scenario({scenario!r})
-out = plain_hermite_simpson(problem.robot, np.asarray(problem.start.positions, float),
-                            np.asarray(problem.goal.positions, float),
-                            problem.collocation.intervals)
+out = plain_hermite_simpson(load_robot({model!r}), np.array({q0!r}), np.array({q1!r}),
+                            {intervals!r}, check=False)
 print(out["status"], out["duration"])
 """
 IMPORTS = ("scipy.interpolate", "scipy.integrate", "matplotlib", "matplotlib.pyplot",
@@ -96,8 +98,7 @@ def measure(reps: int) -> dict[str, list[dict[str, float]]]:
                 plan_case(Path(tmp) / "bare", ["--no-report", "--no-animation"]))
             wall, _ = timed(PLANNER + ["check", str(SCENARIO)])
             runs["check"].append({"wall": wall, "cpu": CPU[0]})
-            wall, proc = timed([sys.executable, "-c", NAIVE.format(
-                bench=str(ROOT / "benchmarks"), scenario=str(SCENARIO))])
+            wall, proc = timed([sys.executable, "-c", naive_script()])
             status, duration = proc.stdout.split()
             runs["naive"].append({"wall": wall, "duration": float(duration), "status": status,
                                   "cpu": CPU[0]})
@@ -109,6 +110,18 @@ def measure(reps: int) -> dict[str, list[dict[str, float]]]:
                                            "heavy": mods[0] if mods else "", "cpu": CPU[0]})
             print(" ".join(f"{k} {v[-1]['wall']:.3f}" for k, v in runs.items()), flush=True)
     return runs
+
+
+def naive_script() -> str:
+    """The lean script for the reference problem (its model, ends and node count)."""
+    sys.path.insert(0, str(ROOT))
+    from planner.io import load_scenario
+
+    problem = load_scenario(SCENARIO)
+    return NAIVE.format(bench=str(ROOT / "benchmarks"), model=problem.robot.model.source,
+                        q0=[float(x) for x in problem.start.positions],
+                        q1=[float(x) for x in problem.goal.positions],
+                        intervals=problem.collocation.intervals)
 
 
 def stat(values: list[float]) -> str:

@@ -5,26 +5,30 @@ Hermite–Simpson: the midpoint state from the Hermite formulas, the midpoint
 acceleration a variable), one duration variable, variables scaled by the limits, exact
 Hessian by CasADi (``expand``), IPOPT's default barrier strategy, a cubic rest-to-rest
 guess lasting 1 s. No structure reuse, compiled code, objective scaling or checks
-between points. Used by ``bench_ocp.py`` only.
+between points. ``bench_ocp.py`` uses it with the check of its interpolant
+(``check=True``); ``bench_latency.py`` as the lean script a user would write (import,
+build, one IPOPT solve: ``check=False``, which imports nothing of the planner but what
+the caller passes in).
 """
 
 from __future__ import annotations
 
 import time
 
+from typing import TYPE_CHECKING
+
 import casadi as ca
 import numpy as np
 
-from planner.collocation.schemes.hermite_simpson import HermiteSimpson
-from planner.limits import Limits
-from planner.robot import Robot
-from planner.trajectory import Trajectory
+if TYPE_CHECKING:
+    from planner.robot import Robot
 
 
-def plain_hermite_simpson(robot: Robot, q0: np.ndarray, q1: np.ndarray, N: int) -> dict:
+def plain_hermite_simpson(robot: Robot, q0: np.ndarray, q1: np.ndarray, N: int,
+                          check: bool = True) -> dict:
     """Build and solve; returns {'build', 'solve', 'iterations', 'duration', 'status',
-    'usage20'} (the worst limit usage of its Hermite–Simpson interpolant at 20 samples
-    per interval)."""
+    'usage20'} (with ``check``, the worst limit usage of its Hermite–Simpson
+    interpolant at 20 samples per interval; else None)."""
     m = robot.model
     n = m.n
     vmax, amax, emax = m.velocity_limits(), m.acceleration_limits(), m.effort_limits()
@@ -90,12 +94,19 @@ def plain_hermite_simpson(robot: Robot, q0: np.ndarray, q1: np.ndarray, N: int) 
     solve = time.perf_counter() - t1
     x = np.array(sol["x"]).ravel()
     Tf = x[0]
+    out = {"build": build, "solve": solve, "iterations": int(stats["iter_count"]),
+           "duration": float(Tf), "status": stats["return_status"], "usage20": None}
+    if not check:
+        return out
+    from planner.collocation.schemes.hermite_simpson import HermiteSimpson
+    from planner.limits import Limits
+    from planner.trajectory import Trajectory
+
     Z = np.array([x[1 + 4 * n * k:1 + 4 * n * k + 3 * n] for k in range(N + 1)])
     Am = np.array([x[1 + 4 * n * k + 3 * n:1 + 4 * n * (k + 1)] for k in range(N)]) * ascale
     t = np.linspace(0.0, Tf, N + 1)
     qp = HermiteSimpson().position_ppoly(t, Z[:, :n], Z[:, n:2 * n] * vmax,
                                          Z[:, 2 * n:] * ascale, Am)
     traj = Trajectory(robot, qp, qp.derivative(1), qp.derivative(2), scheme="plain")
-    usage = traj.limit_usage(Limits.from_model(m), per_interval=20).worst
-    return {"build": build, "solve": solve, "iterations": int(stats["iter_count"]),
-            "duration": float(Tf), "status": stats["return_status"], "usage20": usage}
+    out["usage20"] = traj.limit_usage(Limits.from_model(m), per_interval=20).worst
+    return out

@@ -3,9 +3,12 @@ animation, either in a self-contained offline HTML page (:func:`write_animation`
 live viewer (:func:`show_live`). Nothing in the planner's core imports this package.
 """
 
-from planner.viz.animation import AnimationScene, build_animation, show_live
-from planner.viz.html import write_animation
-from planner.viz.scene import SceneSizes, model_reach, robot_pieces
+from planner.viz._meshcat import scene_modules
+
+with scene_modules():  # meshcat's scene modules without its live viewer
+    from planner.viz.animation import AnimationScene, build_animation, show_live
+    from planner.viz.html import write_animation
+    from planner.viz.scene import SceneSizes, model_reach, robot_pieces
 
 __all__ = [
     "AnimationScene",

@@ -95,9 +95,9 @@ body {{ margin: 0; overflow: hidden; font: 13px sans-serif; }}
 
 def viewer_script() -> str:
     """meshcat's viewer bundle (JavaScript) as shipped in the installed meshcat package."""
-    import meshcat
+    from planner.viz._meshcat import viewer_assets
 
-    path = Path(meshcat.viewer_assets_path()) / "dist" / "main.min.js"
+    path = viewer_assets() / "dist" / "main.min.js"
     text = path.read_text(encoding="utf-8")
     if "</script" in text.lower():  # would end the inline <script> element early
         raise RuntimeError(f"{path} contains '</script' and cannot be inlined")
