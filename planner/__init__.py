@@ -25,10 +25,29 @@ from planner.problem import (
 )
 from planner.result import PlanResult, Status
 from planner.robot import Robot
-from planner.sweeps import SweepResult, read_sweep, sweep
 from planner.trajectory import LimitUsage, Samples, Trajectory
 
 __version__ = "0.1.0"
+
+# imported on first use: a sweep brings process pools (multiprocessing,
+# concurrent.futures) that a plan does not need
+_LAZY = {"SweepResult": "planner.sweeps", "read_sweep": "planner.sweeps",
+         "sweep": "planner.sweeps"}
+
+
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'planner' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
 
 __all__ = [
     "CollocationOptions",

@@ -52,3 +52,74 @@ def test_retime_imports_toppra_without_pyplot_and_pyplot_still_works():
             "assert type(plt).__name__ == 'module' and hasattr(plt, 'subplots')\n"
             "assert alg.plt.subplots is plt.subplots  # toppra's stand-in forwards\n")
     assert "toppra" in imported_after(code)
+
+
+def modules_after(code: str, names: tuple[str, ...]) -> list[str]:
+    """Which of ``names`` are in ``sys.modules`` after running ``code`` in a new
+    interpreter."""
+    probe = (f"{code}\nimport json, sys\n"
+             f"print(json.dumps(sorted(m for m in {names!r} if m in sys.modules)))")
+    proc = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                          cwd=ROOT, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def test_import_planner_leaves_out_the_sweeps_and_they_still_resolve():
+    code = ("import planner\n"
+            "assert 'planner.sweeps' not in __import__('sys').modules\n"
+            "from planner.sweeps import sweep, read_sweep, SweepResult\n"
+            "assert planner.sweep is sweep and planner.read_sweep is read_sweep\n"
+            "assert planner.SweepResult is SweepResult\n"
+            "assert {'sweep', 'read_sweep', 'SweepResult'} <= set(dir(planner))\n")
+    assert modules_after(code, ("planner.sweeps",)) == ["planner.sweeps"]
+    assert modules_after("import planner", ("planner.sweeps", "multiprocessing")) == []
+
+
+def test_plan_imports_only_its_own_command_and_no_numpy_test_tools(tmp_path):
+    code = ("from planner.cli import main\n"
+            f"assert main(['plan', 'scenarios/reference.yaml', '--out', {str(tmp_path)!r}, "
+            "'-q', '--no-report', '--no-animation']) == 0\n")
+    others = ("planner.cli.sweep", "planner.cli.view", "planner.cli.check", "planner.sweeps",
+              "numpy.testing", "numpy.f2py", "matplotlib", "meshcat")
+    assert modules_after(code, others + ("planner.cli.plan", "scipy.interpolate")) == [
+        "planner.cli.plan", "scipy.interpolate"]
+
+
+def test_scipy_without_numpy_test_tools_and_they_still_import():
+    code = ("import numpy, sys\n"
+            "from planner._scipy import import_scipy\n"
+            "import_scipy()\n"
+            "assert 'numpy.testing' not in sys.modules and 'numpy.f2py' not in sys.modules\n"
+            "assert 'testing' not in numpy.__dict__\n"
+            "import numpy.testing\n"
+            "assert type(numpy.testing).__name__ == 'module'\n"
+            "assert numpy.testing is sys.modules['numpy.testing']\n"
+            "from scipy._lib.array_api_compat import numpy as xp\n"
+            "assert xp.testing.assert_allclose is numpy.testing.assert_allclose\n"
+            "import numpy.f2py\n"
+            "assert type(numpy.f2py).__name__ == 'module'\n")
+    assert modules_after(code, ("numpy.testing", "scipy.integrate")) == [
+        "numpy.testing", "scipy.integrate"]
+
+
+def test_viz_imports_meshcat_without_its_viewer_and_meshcat_still_works():
+    code = ("import sys\n"
+            "import planner.viz\n"
+            "assert 'meshcat' not in sys.modules and 'IPython' not in sys.modules\n"
+            "assert 'meshcat.geometry' in sys.modules\n"
+            "from planner.viz._meshcat import viewer_assets\n"
+            "assert (viewer_assets() / 'dist' / 'main.min.js').is_file()\n"
+            "import meshcat\n"
+            "assert hasattr(meshcat, 'Visualizer')\n"
+            "assert meshcat.geometry is sys.modules['meshcat.geometry']\n"
+            "assert str(viewer_assets()) == meshcat.viewer_assets_path()\n"
+            "import planner.viz.scene as scene\n"
+            "assert scene.g is meshcat.geometry\n")
+    assert modules_after(code, ("meshcat",)) == ["meshcat"]
+
+
+def test_python_dash_m_planner_is_the_command():
+    proc = subprocess.run([sys.executable, "-m", "planner", "--version"], capture_output=True,
+                          text=True, cwd=ROOT, timeout=120)
+    assert proc.returncode == 0 and proc.stdout.startswith("planner ")

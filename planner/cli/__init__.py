@@ -122,18 +122,30 @@ class _Formatter(argparse.RawDescriptionHelpFormatter):
                 self._action_max_length = max(self._action_max_length, width)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def command_word(argv: list[str] | None) -> str | None:
+    """The command word ``argv`` names (its first argument that is one), else None."""
+    words = {word for word, _, _ in COMMANDS}
+    return next((a for a in (sys.argv[1:] if argv is None else argv) if a in words), None)
+
+
+def build_parser(argv: list[str] | None = None, *, every: bool = True) -> argparse.ArgumentParser:
+    """The parser of every command; with ``every`` False and a command word in ``argv``,
+    only that command's module is imported and its options added (the others are
+    listed in the help but take no options: they will not run)."""
     formatter = _Formatter
+    chosen = None if every else command_word(argv)
     parser = argparse.ArgumentParser(prog="planner", description=DESCRIPTION, epilog=EPILOG,
                                      formatter_class=formatter)
     parser.add_argument("--version", action="version", version=f"planner {__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for word, module, help_text in COMMANDS:
-        mod = importlib.import_module(f"planner.cli.{module}")
         description, epilog = _command_texts(word, help_text)
         p = sub.add_parser(word, help=help_text, description=description, epilog=epilog,
                            formatter_class=formatter)
+        if chosen is not None and word != chosen:
+            continue
+        mod = importlib.import_module(f"planner.cli.{module}")
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                        help="show tracebacks")
         mod.add_arguments(p)
@@ -159,7 +171,8 @@ def _main(argv: list[str] | None, received: list[int]) -> int:
     planner.interrupts) is reported as interrupted all the same."""
     args = None
     try:
-        parser = build_parser()  # (imports the subcommands: a signal may come meanwhile)
+        # (imports the command's module only: a signal may come meanwhile)
+        parser = build_parser(argv, every=False)
         args = parser.parse_args(argv)
         status = int(args._run(args) or 0)
     except KeyboardInterrupt:

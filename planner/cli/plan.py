@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 from planner import interrupts
+from planner._scipy import import_scipy
 from planner.errors import InputError, NoSolutionError
 from planner.export import OUTPUT_FILES, check_output_folder, write_outputs
 from planner.export.folder import clean_stale
@@ -76,6 +77,7 @@ def run(args: argparse.Namespace) -> int:
     timings = {"load": time.perf_counter() - started}
     out_dir = Path(args.out) if args.out else Path("out") / problem.name
     clean_stale(check_output_folder(out_dir), OUTPUT_FILES)  # what killed runs left
+    import_scipy()  # what every plan's trajectory needs, without numpy's test tools
 
     # the child that draws report.png and animation.html imports matplotlib and meshcat
     # while this process solves

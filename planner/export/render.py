@@ -21,6 +21,7 @@ import signal
 import types
 from pathlib import Path
 
+from planner._scipy import import_scipy
 from planner.export import background
 from planner.problem import Problem
 from planner.trajectory import Trajectory
@@ -69,8 +70,7 @@ def start_renderer(problem: Problem) -> Renderer | None:
     when forking is not possible here."""
     if not background.can_fork():
         return None
-    for name in SHARED:
-        importlib.import_module(name)
+    import_scipy(SHARED)
     job_r, job_w = os.pipe()
     done_r, done_w = os.pipe()
     pid = os.fork()
