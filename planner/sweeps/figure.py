@@ -24,10 +24,10 @@ from planner.sweeps.table import key_column
 
 def write_figure(sweep: Sweep, rows: list[dict[str, Any]], path: Path) -> Path:
     """Draw the picture of ``rows`` (parsed table rows) into ``path`` (PNG)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    # the figure and its canvas, not pyplot: no global backend is set, and pyplot's
+    # import (half of matplotlib's) is not paid
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
     keys = sweep.keys
     values = {k: [json.loads(r[key_column(k)]) for r in rows] for k in keys}
@@ -35,7 +35,8 @@ def write_figure(sweep: Sweep, rows: list[dict[str, Any]], path: Path) -> Path:
     duration = np.array([r["duration"] if r["duration"] is not None else np.nan for r in rows])
     effort = np.array([r["effort_integral"] if r["effort_integral"] is not None else np.nan
                        for r in rows])
-    fig = plt.figure(figsize=(7.5, 5.2), dpi=110)
+    fig = Figure(figsize=(7.5, 5.2), dpi=110)
+    FigureCanvasAgg(fig)
     ax = fig.add_subplot()
     kind = picture_kind(sweep)
     if kind == "map":
@@ -53,7 +54,6 @@ def write_figure(sweep: Sweep, rows: list[dict[str, Any]], path: Path) -> Path:
     ax.set_title(title)
     fig.tight_layout()
     fig.savefig(path)
-    plt.close(fig)
     return path
 
 
