@@ -34,7 +34,14 @@ from planner.sweeps.table import (
     write_stamp,
     write_table,
 )
-from planner.sweeps.worker import CaseOutcome, CaseTask, failed_row, ignore_interrupts, run_case
+from planner.sweeps.worker import (
+    CaseOutcome,
+    CaseTask,
+    failed_row,
+    ignore_interrupts,
+    run_case,
+    warm_up,
+)
 
 FIGURE = "sweep.png"
 CASES_DIR = "cases"
@@ -132,6 +139,20 @@ def sweep(spec: str | os.PathLike | Sweep, out: str | os.PathLike | None = None,
     """
     started = time.monotonic()
     sw = spec if isinstance(spec, Sweep) else read_sweep(spec, overrides)
+    # the local workers start now: their start-up (interpreter, imports) runs while
+    # this process validates the cases
+    pool = _started_pool(workers) if executor is None and sw.size else None
+    try:
+        return _sweep(sw, out, started, pool, executor=executor, workers=workers,
+                      in_flight=in_flight, keep=keep, cases=cases, progress=progress,
+                      figure=figure, task=task)
+    finally:
+        if pool is not None:
+            pool.release()
+
+
+def _sweep(sw: Sweep, out, started: float, pool: _StartedPool | None, *, executor, workers,
+           in_flight, keep, cases, progress, figure, task) -> SweepResult:
     problems, values = [], {}
     reading = getattr(progress, "validating", None)
     for case, problem in _validated(sw, sw.iter_cases()):  # one case in memory at a time
@@ -201,7 +222,8 @@ def sweep(spec: str | os.PathLike | Sweep, out: str | os.PathLike | None = None,
     try:
         if todo:
             _run(todo, make_task, finished, report, executor=executor, workers=workers,
-                 in_flight=in_flight, task=task)
+                 in_flight=in_flight, task=task, pool=pool,
+                 spare=_figure_imports if figure else None)
     except KeyboardInterrupt:
         write_table(folder, header, rows)
         raise SweepInterrupted(counts(), table) from None
@@ -244,16 +266,27 @@ def _validated(sw: Sweep, cases):
 # -- running -------------------------------------------------------------------------
 
 def _run(todo: list[int], make_task, finished, report, *, executor, workers, in_flight,
-         task) -> None:
+         task, pool: _StartedPool | None = None, spare: Callable[[], None] | None = None
+         ) -> None:
+    """Run ``todo`` on ``executor`` (None: local processes, ``pool`` when started
+    already); ``spare`` is called once, when a core is left idle by the workers (all
+    cases submitted and a worker without a case, or fewer workers than cores)."""
     own = executor is None
     if own:
         workers = workers or default_workers()
         if workers < 1:
             raise InputError(f"must be at least 1, got {workers}", key="--workers")
-        in_flight = workers
-        executor = _local_pool(workers)
+        # one case more than workers: a worker that finishes finds the next case queued
+        # instead of waiting for this process to see its result and submit another
+        in_flight = workers + 1
+        executor = pool.take() if pool is not None else _local_pool(workers)
+        slots = workers
     elif in_flight is None:
         in_flight = executor_size(executor)
+        slots = in_flight
+    else:
+        slots = in_flight
+    cores = default_workers()
     queue = deque(todo)
     suspects: deque[int] = deque()  # cases running when a pool broke, to rerun alone
     running: dict[cf.Future, int] = {}
@@ -288,6 +321,10 @@ def _run(todo: list[int], make_task, finished, report, *, executor, workers, in_
                 _shutdown(executor, kill=True)
                 executor, broken_pool = None, False
                 continue
+            if spare is not None and not queue and not suspects and (
+                    len(running) < slots or (own and slots < cores)):
+                spare()  # this process's own later work, on a core the workers leave
+                spare = None
             done, _ = cf.wait(running, timeout=1.0, return_when=cf.FIRST_COMPLETED)
             broken = []
             for fut in done:
@@ -340,6 +377,45 @@ def _local_pool(workers: int) -> cf.ProcessPoolExecutor:
     return cf.ProcessPoolExecutor(max_workers=workers,
                                   mp_context=multiprocessing.get_context("spawn"),
                                   initializer=ignore_interrupts)
+
+
+class _StartedPool:
+    """A local pool whose worker processes were started before the cases were
+    validated; :meth:`take` hands it to the run, :meth:`release` stops it if the run
+    never took it (bad input, nothing left to run)."""
+
+    def __init__(self, workers: int) -> None:
+        self.workers = workers
+        self.pool: cf.ProcessPoolExecutor | None = _local_pool(workers)
+        # the pool starts a process per submission that finds no idle worker
+        for _ in range(workers):
+            self.pool.submit(warm_up)
+
+    def take(self) -> cf.ProcessPoolExecutor:
+        pool, self.pool = self.pool, None
+        return pool if pool is not None else _local_pool(self.workers)
+
+    def release(self) -> None:
+        if self.pool is not None:
+            _shutdown(self.pool, kill=True)
+            self.pool = None
+
+
+def _started_pool(workers: int | None) -> _StartedPool | None:
+    n = workers or default_workers()
+    return _StartedPool(n) if n >= 1 else None  # (0: the run says it is wrong)
+
+
+def _figure_imports() -> None:
+    """What drawing ``sweep.png`` imports, so that the end of the sweep does not wait
+    for it."""
+    import importlib
+
+    for name in ("matplotlib.figure", "matplotlib.backends.backend_agg"):
+        try:
+            importlib.import_module(name)
+        except ImportError:  # drawing says so
+            return
 
 
 def _shutdown(pool: cf.Executor, kill: bool = False) -> None:

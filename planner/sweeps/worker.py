@@ -209,8 +209,20 @@ def ignore_interrupts() -> None:
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    import planner.planning  # noqa: F401  (import once, before the first case)
+    # import once, before the first case, what every case needs: the planner, scipy's
+    # parts (the trajectory's interpolant, the verification) and toppra (the baseline)
+    import planner.planning  # noqa: F401
+    from planner._scipy import import_scipy
+
+    import_scipy()
+    import planner.retime  # noqa: F401
+
+
+def warm_up() -> int:
+    """A task that does nothing: submitted to start a local worker process early (its
+    start-up is :func:`ignore_interrupts`); returns the process id."""
+    return os.getpid()
 
 
 __all__ = ["ROW_FIELDS", "CaseOutcome", "CaseTask", "failed_row", "ignore_interrupts",
-           "model_file", "result_row", "run_case"]
+           "model_file", "result_row", "run_case", "warm_up"]
