@@ -14,7 +14,6 @@ the caller passes in).
 from __future__ import annotations
 
 import time
-
 from typing import TYPE_CHECKING
 
 import casadi as ca

@@ -3,9 +3,14 @@ skip the rows an earlier run left, run the rest, write each row as it comes.
 
 With no executor, the cases run on local worker processes that live for the whole sweep
 (started with ``spawn``, so that a worker receives only pickled data, as it would on
-another machine). A case that kills its worker process is that case's row
-(``worker_lost``): the pool is started again, and the cases that were running beside
-it are run again one at a time until the one that broke it is known.
+another machine). They are started as soon as the sweep file is read, so that their
+start-up (the interpreter, the planner, scipy and toppra) runs while this process
+validates the cases; one case more than there are workers is submitted at a time, so
+that a worker never waits for this process between two cases; and this process imports
+what it needs for ``sweep.png`` once a core is left spare by the workers. A case that
+kills its worker process is that case's row (``worker_lost``): the pool is started
+again, and the cases that were running beside it are run again one at a time until the
+one that broke it is known.
 """
 
 from __future__ import annotations
@@ -269,8 +274,9 @@ def _run(todo: list[int], make_task, finished, report, *, executor, workers, in_
          task, pool: _StartedPool | None = None, spare: Callable[[], None] | None = None
          ) -> None:
     """Run ``todo`` on ``executor`` (None: local processes, ``pool`` when started
-    already); ``spare`` is called once, when a core is left idle by the workers (all
-    cases submitted and a worker without a case, or fewer workers than cores)."""
+    already); ``spare`` is called at most once, while cases still run but a core is
+    left idle by the workers (all cases submitted and a worker without a case, or
+    fewer local workers than cores)."""
     own = executor is None
     if own:
         workers = workers or default_workers()
@@ -321,10 +327,6 @@ def _run(todo: list[int], make_task, finished, report, *, executor, workers, in_
                 _shutdown(executor, kill=True)
                 executor, broken_pool = None, False
                 continue
-            if spare is not None and not queue and not suspects and (
-                    len(running) < slots or (own and slots < cores)):
-                spare()  # this process's own later work, on a core the workers leave
-                spare = None
             done, _ = cf.wait(running, timeout=1.0, return_when=cf.FIRST_COMPLETED)
             broken = []
             for fut in done:
@@ -353,6 +355,10 @@ def _run(todo: list[int], make_task, finished, report, *, executor, workers, in_
                 done = True
             if alone is not None and alone not in running.values():
                 alone = None
+            if spare is not None and running and not queue and not suspects and (
+                    len(running) < slots or (own and slots < cores)):
+                spare()  # this process's own later work, on a core the workers leave
+                spare = None
             report(bool(done))
     except BaseException:
         for fut in running:

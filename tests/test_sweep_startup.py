@@ -1,0 +1,93 @@
+"""How local sweep workers start and are kept busy: started before the cases are
+validated (and stopped when the input is wrong), one case queued beyond the workers,
+the parent's own later imports done while a core is spare. The results are those of
+the cases planned alone."""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+from sweep_cases import ROOT, reference, write_base, write_sweep
+
+import planner
+from planner.errors import InputError
+from planner.sweeps import runner
+from planner.sweeps.worker import CaseOutcome, failed_row, warm_up
+
+
+def test_wrong_input_stops_the_workers_started_early(tmp_path):
+    write_base(tmp_path)
+    path = write_sweep(tmp_path, {"limits.velocity_scale": [1.0, -2.0]})
+    with pytest.raises(InputError):
+        planner.sweep(path, tmp_path / "out", workers=2)
+    assert multiprocessing.active_children() == []
+    assert not (tmp_path / "out").exists()
+
+
+def test_two_local_workers_give_the_rows_of_the_cases_planned_alone(tmp_path):
+    base = write_base(tmp_path)
+    scales = [1.0, 0.8, 0.6]
+    path = write_sweep(tmp_path, {"limits.velocity_scale": scales})
+    result = planner.sweep(path, tmp_path / "out", workers=2)
+    assert multiprocessing.active_children() == []
+    assert [r["case"] for r in result.rows] == [0, 1, 2]
+    for row, scale in zip(result.rows, scales, strict=True):
+        ref = reference(base, {"limits.velocity_scale": scale}, tmp_path)
+        assert row["success"] and row["duration"] == pytest.approx(ref.duration, rel=1e-9)
+    assert result.figure is not None and result.figure.stat().st_size > 0
+
+
+def test_a_resumed_sweep_with_nothing_left_stops_its_early_workers(tmp_path):
+    write_base(tmp_path)
+    path = write_sweep(tmp_path, {"limits.velocity_scale": [1.0]})
+    planner.sweep(path, tmp_path / "out", workers=1, figure=False)
+    again = planner.sweep(path, tmp_path / "out", workers=1, figure=False)
+    assert again.ran == [] and again.resumed == 1
+    assert multiprocessing.active_children() == []
+
+
+def _slow(i: int) -> CaseOutcome:
+    time.sleep(0.6 if i == 7 else 0.05)  # the last case runs alone at the end
+    return CaseOutcome(i, failed_row("error", "test"))
+
+
+def test_one_case_waits_queued_beyond_the_workers_and_spare_runs_once(monkeypatch):
+    monkeypatch.setattr(runner, "_local_pool", lambda workers: cf.ThreadPoolExecutor(workers))
+    lock = threading.Lock()
+    state = {"out": 0, "most": 0, "spare": 0}
+
+    def make_task(i):
+        with lock:
+            state["out"] += 1
+            state["most"] = max(state["most"], state["out"])
+        return i
+
+    def finished(outcome):
+        with lock:
+            state["out"] -= 1
+
+    def spare():
+        state["spare"] += 1
+
+    runner._run(list(range(8)), make_task, finished, lambda changed=True: None,
+                executor=None, workers=2, in_flight=None, task=_slow, spare=spare)
+    assert state["most"] == 3 and state["out"] == 0 and state["spare"] == 1
+
+
+def test_a_worker_imports_what_every_case_needs_at_its_start():
+    code = ("import sys\n"
+            "from planner.sweeps.worker import ignore_interrupts, warm_up\n"
+            "ignore_interrupts()\n"
+            "assert {'planner.planning', 'scipy.interpolate', 'scipy.integrate', 'toppra'}"
+            " <= set(sys.modules)\n"
+            "import os; assert warm_up() == os.getpid()\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          cwd=ROOT, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert warm_up() > 0
