@@ -160,8 +160,8 @@ def report(runs: dict[str, list[dict[str, float]]], reps: int, load_start: str) 
     for name, rows in runs.items():
         note = ""
         if name == "naive":
-            note = (f"IPOPT {naive[0]['status']}, duration {naive[0]['duration']:.6f} s "
-                    "(no check between points, no outputs)")
+            note = (f"the lean script: IPOPT {naive[0]['status']}, duration "
+                    f"{naive[0]['duration']:.6f} s (IPOPT's defaults; no check, no outputs)")
         elif name.startswith("plan"):
             note = f"duration {rows[0]['duration']:.6f} s"
         elif name == "import planner":
@@ -175,13 +175,16 @@ def report(runs: dict[str, list[dict[str, float]]], reps: int, load_start: str) 
     for phase in ("start and imports",) + PHASES:
         lines.append(f"| {phase} | {stat([r[phase] for r in plan])} | "
                      f"{stat([r[phase] for r in bare])} |")
-    ratio = [p["wall"] / n["wall"] for p, n in zip(plan, naive, strict=True)]
-    ratio_min = min(r["wall"] for r in plan) / min(r["wall"] for r in naive)
-    lines += ["", "`planner plan` / naive script, per repetition: "
-              + ", ".join(f"{r:.2f}" for r in ratio)
-              + f" (median {statistics.median(ratio):.2f}; ratio of the minima "
-              f"{ratio_min:.2f}; aim at most 0.7); in CPU time, ratio of the minima "
-              f"{min(r['cpu'] for r in plan) / min(r['cpu'] for r in naive):.2f}.", ""]
+    lines.append("")
+    for name, rows, aim in (("`planner plan`", plan, 0.7),
+                            ("`planner plan --no-report --no-animation`", bare, 0.5)):
+        ratio = [p["wall"] / n["wall"] for p, n in zip(rows, naive, strict=True)]
+        ratio_min = min(r["wall"] for r in rows) / min(r["wall"] for r in naive)
+        lines += [f"{name} / lean script, per repetition: "
+                  + ", ".join(f"{r:.2f}" for r in ratio)
+                  + f" (median {statistics.median(ratio):.2f}; ratio of the minima "
+                  f"{ratio_min:.2f}; aim at most {aim}); in CPU time, ratio of the minima "
+                  f"{min(r['cpu'] for r in rows) / min(r['cpu'] for r in naive):.2f}.", ""]
     lines.append(imports_line())
     return "\n".join(lines) + "\n"
 
