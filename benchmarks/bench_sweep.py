@@ -19,6 +19,7 @@ import argparse
 import csv
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -59,8 +60,17 @@ def write_files(folder: Path) -> tuple[Path, list[Path]]:
     return folder / "bench.yaml", files
 
 
+CPU: dict[str, float] = {}  # CPU time [s] of each variant's processes (children included)
+
+
+def _cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def separate(files: list[Path], folder: Path) -> tuple[float, list[float | None]]:
     durations = []
+    c0 = _cpu()
     t0 = time.perf_counter()
     for i, path in enumerate(files):
         out = folder / f"plan_{i}"
@@ -71,14 +81,18 @@ def separate(files: list[Path], folder: Path) -> tuple[float, list[float | None]
             durations.append(meta["duration"])
         else:
             durations.append(None)
-    return time.perf_counter() - t0, durations
+    wall = time.perf_counter() - t0
+    CPU["separate"] = _cpu() - c0
+    return wall, durations
 
 
 def run_sweep(sweep: Path, out: Path, *extra: str) -> tuple[float, list[float | None]]:
+    c0 = _cpu()
     t0 = time.perf_counter()
     subprocess.run([*PLANNER, "sweep", str(sweep), "--out", str(out), "--quiet", *extra],
                    check=True)
     wall = time.perf_counter() - t0
+    CPU[out.name] = _cpu() - c0  # (a Dask cluster's workers are not this one's children)
     with open(out / "results.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     return wall, [float(r["duration"]) if r["duration"] else None for r in rows]
@@ -128,7 +142,13 @@ def main() -> None:
             diff += f" ({missing} cases differ in success)"
         lines.append(f"| {name} | {wall:.1f} | {n / wall:.2f} | "
                      f"{reference_wall / wall:.2f}x | {diff} |")
-    lines += ["", f"Dask cluster start-up (not in its row): {startup:.1f} s. Load average "
+    w1 = results["`planner sweep --workers 1`"][0]
+    w2 = results["`planner sweep --workers 2`"][0]
+    lines += ["", f"Scaling: `--workers 2` gives {w1 / w2:.2f}x the throughput of "
+              "`--workers 1` (aim at least 1.6x on an idle machine). CPU time of the "
+              f"processes [s]: separate {CPU['separate']:.1f}, `--workers 1` {CPU['w1']:.1f}, "
+              f"`--workers 2` {CPU['w2']:.1f}.",
+              "", f"Dask cluster start-up (not in its row): {startup:.1f} s. Load average "
               f"at the end: {', '.join(f'{x:.2f}' for x in os.getloadavg())}."]
     if os.getloadavg()[0] > (os.cpu_count() or 1):
         lines += ["", "The load average was above the number of cores: a second worker "
