@@ -8,8 +8,10 @@ interleaved repetition by repetition so that a change of the machine's load hits
 alike; the table gives the minimum and the median over the repetitions. The phases of a
 plan come from its own ``meta.timings`` (``trajectory.json``); "start and imports" is the
 rest of the process's wall time (interpreter start, imports, argument parsing, printing,
-exit). The naive script (``benchmarks/ocp_plain.py``) builds the same Hermite–Simpson NLP
-in plain CasADi SX and solves it with IPOPT, writing nothing. The compiled kernels'
+exit). The naive script is the lean one a user would write: it imports CasADi, reads the
+model with ``planner.io.load_robot`` for its dynamics, builds the same Hermite–Simpson NLP
+in plain CasADi SX (``benchmarks/ocp_plain.py``, IPOPT's default options) and solves it
+once, checking and writing nothing. The compiled kernels'
 disk cache is warm (one untimed plan runs first).
 """
 
@@ -32,16 +34,16 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "reference.yaml"
 PLANNER = [sys.executable, "-m", "planner.cli"]
 PHASES = ("load", "build", "solve", "baseline", "write")
+# the lean script a user would write: import, build the same NLP in plain CasADi, one
+# IPOPT solve, nothing else (the planner only reads the model file for the dynamics)
 NAIVE = """
 import sys
 sys.path.insert(0, {bench!r})
 import numpy as np
-import planner
+from planner.io import load_robot
 from ocp_plain import plain_hermite_simpson
-problem = planner.load_scenario({scenario!r})
-out = plain_hermite_simpson(problem.robot, np.asarray(problem.start.positions, float),
-                            np.asarray(problem.goal.positions, float),
-                            problem.collocation.intervals)
+out = plain_hermite_simpson(load_robot({model!r}), np.array({q0!r}), np.array({q1!r}),
+                            {intervals!r}, check=False)
 print(out["status"], out["duration"])
 """
 IMPORTS = ("scipy.interpolate", "scipy.integrate", "matplotlib", "matplotlib.pyplot",
@@ -96,8 +98,7 @@ def measure(reps: int) -> dict[str, list[dict[str, float]]]:
                 plan_case(Path(tmp) / "bare", ["--no-report", "--no-animation"]))
             wall, _ = timed(PLANNER + ["check", str(SCENARIO)])
             runs["check"].append({"wall": wall, "cpu": CPU[0]})
-            wall, proc = timed([sys.executable, "-c", NAIVE.format(
-                bench=str(ROOT / "benchmarks"), scenario=str(SCENARIO))])
+            wall, proc = timed([sys.executable, "-c", naive_script()])
             status, duration = proc.stdout.split()
             runs["naive"].append({"wall": wall, "duration": float(duration), "status": status,
                                   "cpu": CPU[0]})
@@ -109,6 +110,18 @@ def measure(reps: int) -> dict[str, list[dict[str, float]]]:
                                            "heavy": mods[0] if mods else "", "cpu": CPU[0]})
             print(" ".join(f"{k} {v[-1]['wall']:.3f}" for k, v in runs.items()), flush=True)
     return runs
+
+
+def naive_script() -> str:
+    """The lean script for the reference problem (its model, ends and node count)."""
+    sys.path.insert(0, str(ROOT))
+    from planner.io import load_scenario
+
+    problem = load_scenario(SCENARIO)
+    return NAIVE.format(bench=str(ROOT / "benchmarks"), model=problem.robot.model.source,
+                        q0=[float(x) for x in problem.start.positions],
+                        q1=[float(x) for x in problem.goal.positions],
+                        intervals=problem.collocation.intervals)
 
 
 def stat(values: list[float]) -> str:
@@ -147,8 +160,8 @@ def report(runs: dict[str, list[dict[str, float]]], reps: int, load_start: str) 
     for name, rows in runs.items():
         note = ""
         if name == "naive":
-            note = (f"IPOPT {naive[0]['status']}, duration {naive[0]['duration']:.6f} s "
-                    "(no check between points, no outputs)")
+            note = (f"the lean script: IPOPT {naive[0]['status']}, duration "
+                    f"{naive[0]['duration']:.6f} s (IPOPT's defaults; no check, no outputs)")
         elif name.startswith("plan"):
             note = f"duration {rows[0]['duration']:.6f} s"
         elif name == "import planner":
@@ -162,13 +175,16 @@ def report(runs: dict[str, list[dict[str, float]]], reps: int, load_start: str) 
     for phase in ("start and imports",) + PHASES:
         lines.append(f"| {phase} | {stat([r[phase] for r in plan])} | "
                      f"{stat([r[phase] for r in bare])} |")
-    ratio = [p["wall"] / n["wall"] for p, n in zip(plan, naive, strict=True)]
-    ratio_min = min(r["wall"] for r in plan) / min(r["wall"] for r in naive)
-    lines += ["", "`planner plan` / naive script, per repetition: "
-              + ", ".join(f"{r:.2f}" for r in ratio)
-              + f" (median {statistics.median(ratio):.2f}; ratio of the minima "
-              f"{ratio_min:.2f}; aim at most 0.7); in CPU time, ratio of the minima "
-              f"{min(r['cpu'] for r in plan) / min(r['cpu'] for r in naive):.2f}.", ""]
+    lines.append("")
+    for name, rows, aim in (("`planner plan`", plan, 0.7),
+                            ("`planner plan --no-report --no-animation`", bare, 0.5)):
+        ratio = [p["wall"] / n["wall"] for p, n in zip(rows, naive, strict=True)]
+        ratio_min = min(r["wall"] for r in rows) / min(r["wall"] for r in naive)
+        lines += [f"{name} / lean script, per repetition: "
+                  + ", ".join(f"{r:.2f}" for r in ratio)
+                  + f" (median {statistics.median(ratio):.2f}; ratio of the minima "
+                  f"{ratio_min:.2f}; aim at most {aim}); in CPU time, ratio of the minima "
+                  f"{min(r['cpu'] for r in rows) / min(r['cpu'] for r in naive):.2f}.", ""]
     lines.append(imports_line())
     return "\n".join(lines) + "\n"
 
