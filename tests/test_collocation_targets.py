@@ -246,7 +246,9 @@ def test_an_nlp_compiles_only_the_kernels_it_uses(chula2, tmp_path, monkeypatch)
     build_nlp(structure_of(fast))
 
     def built() -> set[str]:
-        return {p.name.rsplit("_", 1)[1].removesuffix(".so") for p in tmp_path.glob("plc_*.so")}
+        # a long kernel's library is first its unoptimised '.quick.so'
+        return {p.name.rsplit("_", 1)[1].removesuffix(".so").removesuffix(".quick")
+                for p in tmp_path.glob("plc_*.so")}
 
     assert built() == {"point", "interval", "interior", "smooth"}
     gentle = Problem(robot, start, goal, collocation=options, duration=2.0,

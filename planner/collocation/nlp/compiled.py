@@ -9,9 +9,13 @@ needs a kernel, CasADi generates its C source and the C compiler (``$CC``, defau
 directly. Only the kernels an NLP uses are compiled (a minimum-time plan never compiles
 the effort objective's kernel, the largest of all), and the missing ones are compiled at
 the same time, one compiler process per kernel, as many at once as the machine has
-cores. A library's file name is a hash of everything its code depends on: the model's
-numbers, the scheme, the kernel, the source of the modules that write the kernels,
-CasADi's version and the compiler flags. When no compiler works, or with
+cores. A kernel whose C code is long (:data:`QUICK_SOURCE`) is first compiled without
+optimisation (``-O0``, about six times faster to compile, its derivatives two to three
+times slower to evaluate), which the plan uses at once; the optimised library is then
+compiled by a detached compiler process that replaces the quick one in the cache when it
+is done, for the plans after it. A library's file name is a hash of everything its code
+depends on: the model's numbers, the scheme, the kernel, the source of the modules that
+write the kernels, CasADi's version and the compiler flags. When no compiler works, or with
 ``PLANNER_NO_COMPILE=1``, the NLP evaluates the same functions in CasADi's virtual
 machine instead (slower, same numbers).
 """
@@ -39,6 +43,12 @@ from planner.collocation.schemes import base, hermite_simpson, trapezoidal
 from planner.model import RobotModel
 
 FLAGS = ("-O1", "-fPIC", "-shared")
+QUICK_FLAGS = ("-O0", "-fPIC", "-shared")
+# C code longer than this [bytes] is compiled at -O0 first and at -O1 in the background.
+# Measured on the Panda's Hermite–Simpson kernels (2 cores, loaded): the point kernel's
+# 672 kB take gcc 1.7 s at -O0 and 10.2 s at -O1, its Hessian 34 against 9.6 us per
+# point; the interior kernel's 854 kB 1.7 against 11.6 s and 39 against 20 us.
+QUICK_SOURCE = 300_000
 _FORMAT = "3"  # raise when the layout of the generated library changes
 _SOURCES = (dynamics, model_module, blocks, kernels, base, trapezoidal, hermite_simpson, scaling)
 
@@ -87,9 +97,9 @@ def library(model: RobotModel, scheme: str, names: tuple[str, ...] = NAMES
     if not enabled():
         return None, "kernels evaluated by CasADi's virtual machine (compiling is off)"
     targets = {name: _target(model, scheme, name) for name in names}
-    missing = {name: t for name, t in targets.items() if not t.exists()}
-    first = targets[names[0]]
+    missing = {name: t for name, t in targets.items() if _built(t) is None}
     if not missing:
+        first = _built(targets[names[0]])
         return first, f"kernels loaded from the kernel cache ({first.name} and others)"
     _tell(f"compiling the kernels of {model.name} ({scheme}), once per model")
     try:
@@ -99,8 +109,26 @@ def library(model: RobotModel, scheme: str, names: tuple[str, ...] = NAMES
         return None, f"kernels evaluated by CasADi's virtual machine (compiling failed: {why})"
     finally:
         _tell("")
+    first = _built(targets[names[0]])
+    if first is None:  # removed meanwhile (another process clearing the cache)
+        return None, "kernels evaluated by CasADi's virtual machine (the library vanished)"
     return first, (f"kernels compiled into the kernel cache ({len(missing)} of "
                    f"{len(names)}, as {first.name} and others)")
+
+
+def quick_path(target: Path) -> Path:
+    """Where the unoptimised library of ``target`` lives until the optimised one is
+    built."""
+    return target.with_name(target.name.removesuffix(".so") + ".quick.so")
+
+
+def _built(target: Path) -> Path | None:
+    """The library of ``target`` on disk: the optimised one, else the quick one, else
+    None."""
+    if target.exists():
+        return target
+    quick = quick_path(target)
+    return quick if quick.exists() else None
 
 
 def _compile(model: RobotModel, scheme: str, targets: dict[str, Path]) -> None:
@@ -132,21 +160,27 @@ def _compile_many(jobs: list[tuple[list[ca.Function], Path]]) -> None:
         raise OSError(f"no C compiler {compiler!r}")
     folder = jobs[0][1].parent
     folder.mkdir(parents=True, exist_ok=True)
+    later = []  # (source, target) of the quick ones, optimised after
     with tempfile.TemporaryDirectory(dir=folder) as tmp:
         work = []
         for k, (functions, target) in enumerate(jobs):
             src = Path(tmp) / f"plc_kernels_{k}.c"
             src.write_text(_source(functions), encoding="utf-8")
-            work.append((src.stat().st_size, src, Path(tmp) / target.name, target))
+            size = src.stat().st_size
+            quick = size > QUICK_SOURCE
+            out = quick_path(target) if quick else target
+            work.append((size, src, Path(tmp) / out.name, out, QUICK_FLAGS if quick else FLAGS))
+            if quick:
+                later.append((src, target))
         work.sort(key=lambda item: -item[0])
         slots = max(1, os.cpu_count() or 1)
         running: list[tuple[subprocess.Popen, Path, Path]] = []
         try:
-            for _, src, lib, target in work:
+            for _, src, lib, target, flags in work:
                 while len(running) >= slots:
                     _finish(running.pop(0))
                 running.append((subprocess.Popen(
-                    [compiler, *FLAGS, str(src), "-o", str(lib)], stdout=subprocess.DEVNULL,
+                    [compiler, *flags, str(src), "-o", str(lib)], stdout=subprocess.DEVNULL,
                     stderr=subprocess.PIPE), lib, target))
             while running:
                 _finish(running.pop(0))
@@ -154,6 +188,29 @@ def _compile_many(jobs: list[tuple[list[ca.Function], Path]]) -> None:
             for proc, _, _ in running:  # a failure or a signal: stop the others
                 proc.kill()
                 proc.wait()
+        for src, target in later:
+            _optimise_later(compiler, src, target)
+
+
+def _optimise_later(compiler: str, source: Path, target: Path) -> None:
+    """Start a detached compiler process that builds the optimised library ``target`` from
+    a copy of ``source`` and then replaces the quick one (atomically, as :func:`_finish`;
+    a process that loaded the quick one keeps it). It outlives this process if need be,
+    and signals to the planner's process group do not reach it; on any failure it leaves
+    the quick library, which later processes keep using."""
+    folder = target.parent
+    fd, name = tempfile.mkstemp(prefix=f".{target.stem}-", suffix=".c", dir=folder)
+    os.close(fd)
+    src = Path(name)
+    shutil.copyfile(source, src)
+    lib = src.with_suffix(".so.part")
+    quick = quick_path(target)
+    script = ('out=$1; part=$2; quick=$3; src=$4; shift 4; '
+              '"$@" && mv -f "$part" "$out" && rm -f "$quick"; rm -f "$src" "$part"')
+    subprocess.Popen(["sh", "-c", script, "sh", str(target), str(lib), str(quick), str(src),
+                      compiler, *FLAGS, str(src), "-o", str(lib)],
+                     stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                     stderr=subprocess.DEVNULL, start_new_session=True)
 
 
 def _finish(job: tuple[subprocess.Popen, Path, Path]) -> None:
@@ -248,8 +305,8 @@ def clearance_library(model: RobotModel, scheme: str, kind: str) -> Path | None:
                             ).hexdigest()[:20]
     target = cache_dir() / f"plc_clear_{kind}_{digest}.so"
     too_long = target.with_suffix(".vm")  # marks a library not worth compiling
-    if target.exists():
-        return target
+    if _built(target) is not None:
+        return _built(target)
     if too_long.exists():
         return None
     functions = list(clearance_kernels(model, scheme, kind))
@@ -265,7 +322,7 @@ def clearance_library(model: RobotModel, scheme: str, kind: str) -> Path | None:
         return None
     finally:
         _tell("")
-    return target
+    return _built(target)
 
 
 def compiled_clearance(model: RobotModel, scheme: str, kind: str, which: str
