@@ -13,9 +13,10 @@ An obstacle can often be passed on either side, and the two ways lead to differe
 local optima. The search is repeated with further seeds (:data:`SEEDS` in all); every
 path that differs from those already tried (by more than :data:`DISTINCT` in the
 joint-range-scaled maximum distance between the paths resampled by arc length) is a
-way around, ranked by a cheap solve and solved in full from the best
-(:func:`solve_avoiding`). A phase with no collision-free path found is a failed result
-(status infeasible) naming the pair that blocks it.
+way around. The ways are ordered by what their joints' travels need (the guess's
+durations), the clearly slower ones left out, the others ranked by a cheap solve, and
+the best solved in full (:func:`solve_avoiding`). A phase with no collision-free path
+found is a failed result (status infeasible) naming the pair that blocks it.
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ DISTINCT = 0.15  # scaled distance above which two paths count as different ways
 GUESS_SAMPLES = 200  # samples of the default guess checked for clearance
 MAX_ITERATIONS = 3000  # RRT-Connect iterations per search
 ALTERNATIVE_ITERATIONS = 400  # IPOPT iterations allowed to a further way once one solved
+GUESS_GAP = 0.10  # see the note above RANK_GAP
 
 
 def guess_margin(problem: Problem) -> float:
@@ -61,15 +63,13 @@ def path_motion(problem: Problem, phases: list[np.ndarray], notes: list[str]) ->
     rest-to-rest quintic in its length: the arm does not stop at the path's corners (its
     velocity turns there), which is closer to the optimum than stopping at each. Each
     phase lasts what its joints' travels along the path need (:func:`travel_duration`)."""
-    robot, lim = problem.robot, problem.limits
+    robot = problem.robot
     span = np.maximum(2 * range_scale(robot.model.lower(), robot.model.upper()), 1e-9)
-    lengths, durations = [], []
+    lengths = []
     for path in phases:
         seg = np.linalg.norm(np.diff(path, axis=0) / span, axis=1)
         lengths.append(np.concatenate([[0.0], np.cumsum(seg)]))
-        travel = np.sum(np.abs(np.diff(path, axis=0)), axis=0)
-        durations.append(travel_duration(robot, travel, path[len(path) // 2], lim))
-    durations = np.array(durations)
+    durations = path_durations(problem, phases)
     if problem.duration is not None and (problem.objective.kind == "minimum_torque"
                                          or durations.sum() > problem.duration):
         durations = durations * (problem.duration / durations.sum())
@@ -102,6 +102,16 @@ def path_motion(problem: Problem, phases: list[np.ndarray], notes: list[str]) ->
     return Motion(durations, sample, ends, notes)
 
 
+def path_durations(problem: Problem, phases: list[np.ndarray]) -> np.ndarray:
+    """(P,) what each phase's path needs [s] when timed as one rest-to-rest quintic in
+    its length: :func:`travel_duration` of its joints' travels along the path (the
+    problem's duration not applied). Their sum ranks the ways around
+    (:func:`solve_avoiding`)."""
+    robot, lim = problem.robot, problem.limits
+    return np.array([travel_duration(robot, np.sum(np.abs(np.diff(path, axis=0)), axis=0),
+                                     path[len(path) // 2], lim) for path in phases])
+
+
 def _resampled(paths: list[np.ndarray], span: np.ndarray, count: int = 50) -> np.ndarray:
     """The phase paths joined and resampled at ``count`` points equally spaced along
     their (scaled) length."""
@@ -114,10 +124,21 @@ def _resampled(paths: list[np.ndarray], span: np.ndarray, count: int = 50) -> np
 
 def avoidance_guesses(problem: Problem) -> tuple[list[Motion], str]:
     """The guesses to try: the default one when it is free, else up to SEEDS distinct
-    collision-free paths; and, when there is none, why (else '')."""
+    collision-free paths, the one its joints' travels say is quickest first; and, when
+    there is none, why (else ''). See :func:`ranked_guesses`."""
+    ranked, blocked = ranked_guesses(problem)
+    return [motion for _, motion in ranked], blocked
+
+
+def ranked_guesses(problem: Problem) -> tuple[list[tuple[float, Motion]], str]:
+    """(estimate [s], guess) of each way to try, by estimate (ties in the order found):
+    the default guess alone when it is free (estimate 0), else up to SEEDS distinct
+    collision-free paths, each estimated by the sum of its :func:`path_durations` (what
+    its joints' travels along it need, the problem's duration not applied); and, when
+    there is none, why (else '')."""
     default = default_guess(problem)
     if guess_is_free(problem, default):
-        return [default], ""
+        return [(0.0, default)], ""
     clear = problem_clearances(problem)
     pts, notes = waypoints(problem)
     model = problem.robot.model
@@ -142,13 +163,15 @@ def avoidance_guesses(problem: Problem) -> tuple[list[Motion], str]:
         if any(np.max(np.abs(sampled - other)) < DISTINCT for _, other, _ in found):
             continue
         found.append((phases, sampled, seed))
-    motions = []
+    ranked = []
     for phases, _, seed in found:
         count = sum(len(p) for p in phases)
-        motions.append(path_motion(problem, phases, notes + [
-            f"guess: the straight guess collides; a collision-free joint path (seed {seed}, "
-            f"{count} waypoints) followed without stopping at its corners"]))
-    return motions, ""
+        ranked.append((float(np.sum(path_durations(problem, phases))), path_motion(
+            problem, phases, notes + [
+                f"guess: the straight guess collides; a collision-free joint path (seed "
+                f"{seed}, {count} waypoints) followed without stopping at its corners"])))
+    return sorted(ranked, key=lambda way: way[0]), ""  # stable: ties in the order found
+
 
 
 def _capped(progress, iterations: int):
@@ -178,12 +201,14 @@ def solve_avoiding(problem: Problem, *,
     """Plan ``problem`` (with obstacles) from a collision-free guess; with several ways
     around, the plan of the most promising one (see the module's docstring).
 
-    Each way is first solved with the clearance at the collocation points only (a cheap
-    NLP: tens of iterations; a further way capped at :data:`ALTERNATIVE_ITERATIONS`).
-    The ways are ranked by that objective, and the full problem (the bound between
-    points, the check, mesh refinement) is solved from the points-only solution of the
-    best, near its optimum, and of every other way within :data:`RANK_GAP` of it; a way
-    that fails hands over to the next.
+    The ways come quickest guess first (:func:`ranked_guesses`). Each is first solved
+    with the clearance at the collocation points only (a cheap NLP: tens of iterations;
+    a further way capped at :data:`ALTERNATIVE_ITERATIONS`), except, once one has
+    solved, those whose guess needs more than :data:`GUESS_GAP` longer than the
+    quickest's. The ways solved are ranked by that objective, and the full problem (the
+    bound between points, the check, mesh refinement) is solved from the points-only
+    solution of the best, near its optimum, and of every other way within
+    :data:`RANK_GAP` of it; a way that fails hands over to the next.
 
     The solves are the problem's ``collocation.solver``'s
     (:func:`planner.collocation.method.solve_class`); FATROP reports its iterations after
@@ -192,7 +217,8 @@ def solve_avoiding(problem: Problem, *,
     from planner.collocation.method import solve_class, solved_message
 
     method = solve_class(problem)  # IPOPT's transcription or FATROP's stage form
-    motions, blocked = avoidance_guesses(problem)
+    ways, blocked = ranked_guesses(problem)
+    motions = [motion for _, motion in ways]
     if not motions:
         return PlanResult(success=False, status=Status.INFEASIBLE, message=blocked,
                           problem=problem, method="collocation",
@@ -203,7 +229,10 @@ def solve_avoiding(problem: Problem, *,
         else problem
     ranked = []  # (objective or inf, k, the points-only solve)
     spent = 0
-    for k, motion in enumerate(motions):
+    for k, (estimate, motion) in enumerate(ways):
+        if any(np.isfinite(r[0]) for r in ranked) \
+                and estimate > ways[0][0] * (1.0 + GUESS_GAP):
+            break  # a way its travels say is much slower (and every one after it)
         watch = progress if k == 0 else _capped(progress, ALTERNATIVE_ITERATIONS)
         first = method(points_only, progress=watch, motion=motion)
         first.build()
@@ -211,6 +240,7 @@ def solve_avoiding(problem: Problem, *,
         spent += att.iterations
         value = first.objective_value(att.solution) if att.success else np.inf
         ranked.append((value, k, first))
+    solved = len(ranked)
     ranked = _distinct(sorted(ranked, key=lambda r: (r[0], r[1])), problem)
     best_value = ranked[0][0]
     best, tried = None, []
@@ -241,14 +271,22 @@ def solve_avoiding(problem: Problem, *,
         chosen.notes.append(
             f"avoidance: {len(motions)} ways around the obstacles (objectives with the "
             f"clearance at the points only: {values}); {len(tried)} solved in full, the "
-            "best kept" + ("" if len(ranked) == len(motions) else
-                           f" ({len(motions) - len(ranked)} led to the same solution)"))
+            "best kept" + ("" if len(ranked) == solved else
+                           f" ({solved - len(ranked)} led to the same solution)")
+            + ("" if solved == len(motions) else
+               f"; {len(motions) - solved} not solved, their travels needing more than "
+               f"{100 * GUESS_GAP:g} % longer than the quickest way's"))
     if len(tried) > 1:
         chosen.solve_time = sum(r.solve_time for r in tried)
     return chosen
 
 
 RANK_GAP = 0.01  # ways within this fraction of the best points-only objective are solved
+# Ways whose guess (:func:`ranked_guesses`) needs more than this fraction longer than the
+# quickest one's are not solved once one way has: on the obstacle benchmark's ball, the
+# pillar, the pin and the shipped scenarios, two ways either led to the same points-only
+# optimum or the quicker guess to the better one (ball: guesses 1.15 and 1.99 s, optima
+# 0.710 and 1.185 s); ways within it (the fixture's, 1.14 to 1.27 s) are all solved.
 SAME_SOLUTION = 1e-3  # scaled joint distance below which two solutions are one way
 
 
@@ -269,4 +307,5 @@ def _distinct(ranked: list, problem: Problem) -> list:
     return kept
 
 
-__all__ = ["avoidance_guesses", "guess_is_free", "path_motion", "solve_avoiding"]
+__all__ = ["avoidance_guesses", "guess_is_free", "path_durations", "path_motion", "ranked_guesses",
+           "solve_avoiding"]
