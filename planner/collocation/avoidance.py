@@ -39,6 +39,10 @@ GUESS_SAMPLES = 200  # samples of the default guess checked for clearance
 MAX_ITERATIONS = 3000  # RRT-Connect iterations per search
 ALTERNATIVE_ITERATIONS = 400  # IPOPT iterations allowed to a further way once one solved
 GUESS_GAP = 0.10  # see the note above RANK_GAP
+# [m] beyond the margin: an obstacle every guess keeps this far from the links is left out
+# of the NLP and its rows checked on each solution (far_obstacles); the benchmark's far
+# spheres stay 0.24 m or more from the guesses and the plan.
+FAR = 0.10
 
 
 def guess_margin(problem: Problem) -> float:
@@ -174,6 +178,31 @@ def ranked_guesses(problem: Problem) -> tuple[list[tuple[float, Motion]], str]:
 
 
 
+def far_obstacles(problem: Problem, motions: list[Motion]) -> tuple[int, ...]:
+    """Indices of the obstacles that every guess in ``motions`` keeps farther than the
+    margin plus :data:`FAR` from every link (its smallest clearance, by the planner's
+    smoothed distances, over GUESS_SAMPLES samples of each guess), the nearest obstacle
+    excepted: one stays in the NLP, so that its self-collision rows stay there as well.
+    Their rows are left out of the NLP and checked on each solution instead
+    (:class:`~planner.collocation.method.CollocationSolve`, ``left_out``)."""
+    clear = problem_clearances(problem)
+    count = len(problem.obstacles)
+    if clear is None or count < 2 or not motions:
+        return ()
+    nearest = np.full(count, np.inf)
+    which = np.array([-1 if pair.obstacle is None else pair.obstacle for pair in clear.pairs])
+    for motion in motions:
+        t = np.linspace(0.0, float(np.sum(motion.phase_durations)), GUESS_SAMPLES)
+        values = clear.batch(motion.sample(t)[0]).min(axis=0)
+        for i in range(count):
+            if np.any(which == i):
+                nearest[i] = min(nearest[i], float(values[which == i].min()))
+    far = [i for i in range(count) if nearest[i] > problem.clearance + FAR]
+    if len(far) == count:
+        far.remove(int(np.argmin(nearest)))
+    return tuple(far)
+
+
 def _capped(progress, iterations: int):
     """A progress callable that stops IPOPT after ``iterations`` iterations (a further
     way around that converges slowly is not worth the wait once one plan exists)."""
@@ -214,7 +243,7 @@ def solve_avoiding(problem: Problem, *,
     (:func:`planner.collocation.method.solve_class`); FATROP reports its iterations after
     a solve, so the cap on a further way does not stop it (its own iteration limit does).
     """
-    from planner.collocation.method import solve_class, solved_message
+    from planner.collocation.method import CollocationSolve, solve_class, solved_message
 
     method = solve_class(problem)  # IPOPT's transcription or FATROP's stage form
     ways, blocked = ranked_guesses(problem)
@@ -223,6 +252,7 @@ def solve_avoiding(problem: Problem, *,
         return PlanResult(success=False, status=Status.INFEASIBLE, message=blocked,
                           problem=problem, method="collocation",
                           notes=["no collision-free initial path"])
+    far = far_obstacles(problem, motions) if method is CollocationSolve else ()
     options = problem.collocation
     points_only = dataclasses.replace(problem, collocation=dataclasses.replace(
         options, clearance_between_points=False)) if options.clearance_between_points \
@@ -234,7 +264,7 @@ def solve_avoiding(problem: Problem, *,
                 and estimate > ways[0][0] * (1.0 + GUESS_GAP):
             break  # a way its travels say is much slower (and every one after it)
         watch = progress if k == 0 else _capped(progress, ALTERNATIVE_ITERATIONS)
-        first = method(points_only, progress=watch, motion=motion)
+        first = method(points_only, progress=watch, motion=motion, **left(far))
         first.build()
         att = first.attempt()
         spent += att.iterations
@@ -250,12 +280,13 @@ def solve_avoiding(problem: Problem, *,
         if np.isfinite(value):  # from the points-only solution, near the optimum
             sol = first.attempts[-1].solution
             solve = method(problem, progress=progress, guess=first.trajectory,
-                                     guess_phases=sol.durations, near_start=True)
+                           guess_phases=sol.durations, near_start=True,
+                           **left(first.left_out))
             solve.notes += motions[k].notes + [
                 f"avoidance: solved first with the clearance at the points only "
                 f"({first.attempts[-1].iterations} iterations), then from that solution"]
         else:
-            solve = method(problem, progress=progress, motion=motions[k])
+            solve = method(problem, progress=progress, motion=motions[k], **left(far))
         result = solve.run()
         tried.append(result)
         if result.success and (best is None or result.objective < best.objective):
@@ -276,9 +307,20 @@ def solve_avoiding(problem: Problem, *,
             + ("" if solved == len(motions) else
                f"; {len(motions) - solved} not solved, their travels needing more than "
                f"{100 * GUESS_GAP:g} % longer than the quickest way's"))
+    if far:
+        chosen.notes.append(
+            f"clearance: {len(far)} of {len(problem.obstacles)} obstacles farther than "
+            f"{FAR:g} m beyond the margin from every guess left out of the NLP; their rows "
+            "(at the points and between them) evaluated on every solution instead")
     if len(tried) > 1:
         chosen.solve_time = sum(r.solve_time for r in tried)
     return chosen
+
+
+def left(indices: tuple[int, ...]) -> dict:
+    """The ``left_out`` argument of a method that takes it (none when empty: FATROP's
+    stage form does not)."""
+    return {"left_out": indices} if indices else {}
 
 
 RANK_GAP = 0.01  # ways within this fraction of the best points-only objective are solved

@@ -55,7 +55,11 @@ from planner.collocation.diagnose import OUT_OF_REACH, failure_message
 from planner.collocation.guess import Motion, default_guess, initial_point, trajectory_guess
 from planner.collocation.ipopt import SUCCESS, run, solver_for, status_of
 from planner.collocation.nlp import BuiltNLP, build_nlp, is_built, structure_of
-from planner.collocation.nlp.clearance import relax_at_given_points, tighten_clearance
+from planner.collocation.nlp.clearance import (
+    obstacle_row_shortfall,
+    relax_at_given_points,
+    tighten_clearance,
+)
 from planner.collocation.nlp.constraints import tighten_constraints
 from planner.collocation.settings import setting
 from planner.collocation.solution import Solution, pack, to_trajectory, unpack
@@ -133,6 +137,14 @@ class CollocationSolve(MethodSolve):
         near_start: the guess is close to the optimum (a solution of a nearby problem):
             the first solve starts with a small barrier parameter, as on a refined mesh
             (:data:`planner.collocation.ipopt.NEAR_OPTIONS`).
+        left_out: indices into ``problem.obstacles`` of obstacles whose rows are left
+            out of the NLP (far from every guess: see
+            :func:`planner.collocation.avoidance.far_obstacles`). After every solve their
+            rows are evaluated on the solution
+            (:func:`~planner.collocation.nlp.clearance.obstacle_row_shortfall`); an
+            obstacle whose rows do not all hold is taken into the NLP and the problem
+            solved again from that solution, so a solution returned meets every
+            obstacle's rows. The check between points checks every obstacle.
 
     Attributes:
         problem, limits: the problem and its effective limits.
@@ -149,9 +161,12 @@ class CollocationSolve(MethodSolve):
     def __init__(self, problem: Problem, *, guess: Trajectory | None = None,
                  progress: Callable[[dict], None] | None = None,
                  mesh: Mesh | None = None, guess_phases: np.ndarray | None = None,
-                 motion: Motion | None = None, near_start: bool = False) -> None:
+                 motion: Motion | None = None, near_start: bool = False,
+                 left_out: tuple[int, ...] = ()) -> None:
         validate(problem)
         super().__init__(problem, progress)
+        self.left_out = tuple(sorted(left_out))
+        self._nlp_problem: Problem | None = None
         self.near_start = near_start  # the guess is close to this problem's optimum
         self.mesh = mesh
         self.guess_phases = guess_phases
@@ -174,10 +189,21 @@ class CollocationSolve(MethodSolve):
         self.meshes: list[list[int]] = []  # IPOPT iterations per solve, per mesh (refine)
 
     # -- the steps ------------------------------------------------------------------
+    @property
+    def nlp_problem(self) -> Problem:
+        """The problem as the NLP holds it: without the obstacles :attr:`left_out`."""
+        if not self.left_out:
+            return self.problem
+        if self._nlp_problem is None:
+            kept = tuple(o for i, o in enumerate(self.problem.obstacles)
+                         if i not in self.left_out)
+            self._nlp_problem = dataclasses.replace(self.problem, obstacles=kept)
+        return self._nlp_problem
+
     def build(self) -> BuiltNLP:
         """The NLP of the problem's structure (built once per process and structure),
         with its cold-start IPOPT solver; the limits enforced in full at every point."""
-        structure = structure_of(self.problem)
+        structure = structure_of(self.nlp_problem)
         if self.mesh is not None:
             structure = dataclasses.replace(structure,
                                             phase_intervals=self.mesh.phase_intervals)
@@ -191,14 +217,53 @@ class CollocationSolve(MethodSolve):
         self.factors = PointFactors.ones(self.built.layout, self.built.structure)
         if self.factors.clearance is not None and self.problem.obstacles:
             self.notes += relax_at_given_points(self.factors.clearance, self.built.layout,
-                                                self.problem)
+                                                self.nlp_problem)
         self.fractions = uniform_fractions(self.built.layout) if self.mesh is None \
             else np.asarray(self.mesh.fractions, float)
         return self.built
 
     def attempt(self) -> Attempt:
         """One IPOPT solve under the current bounds: the first from the guess; later ones
-        warm from the previous attempt, slowed down into the tightened bounds."""
+        warm from the previous attempt, slowed down into the tightened bounds. With
+        obstacles :attr:`left_out`, solved again (near, from the solution) with each one
+        whose rows do not hold there taken into the NLP, until all hold."""
+        att = self._attempt()
+        while att.success and self.left_out:
+            late = self._uncertified(att)
+            if not late:
+                break
+            self._take_in(late)
+            att = self._solve(np.asarray(att.x, float).ravel(), None, near=True)
+            self._record(att)
+        return att
+
+    def _uncertified(self, att: Attempt) -> tuple[int, ...]:
+        """The obstacles left out whose rows do not all hold at ``att``'s solution."""
+        return tuple(i for i in self.left_out if obstacle_row_shortfall(
+            self.built, att.x, self.fractions, self.problem.obstacles[i],
+            self.problem.clearance, self.factors.clearance) > 0.0)
+
+    def _take_in(self, late: tuple[int, ...]) -> None:
+        """Put the obstacles ``late`` (indices) into the NLP: build it anew, keeping the
+        fractions of the limits and the raised clearance margins."""
+        from planner.geometry.clearance import obstacle_label  # geometry sits above
+
+        factors = self.factors
+        names = ", ".join(obstacle_label(self.problem.obstacles[i], i) for i in late)
+        self.left_out = tuple(i for i in self.left_out if i not in late)
+        self._nlp_problem = None
+        self.build()
+        self.factors = factors
+        self.notes.append(f"clearance: {names} taken into the NLP (its rows, left out as "
+                          "far from the guess, did not all hold on a solution); solved "
+                          "again from that solution")
+
+    def _record(self, att: Attempt) -> None:
+        self.attempts.append(att)
+        self._trajectory = to_trajectory(self.problem.robot, self.built.kernels.scheme,
+                                         att.solution, self.problem) if att.success else None
+
+    def _attempt(self) -> Attempt:
         built, lay = self.built, self.built.layout
         scales = built.kernels.scales
         previous = self.attempts[-1] if self.attempts else None
@@ -209,10 +274,7 @@ class CollocationSolve(MethodSolve):
             start = Attempt("remembered", True, 0, memo.x, None, memo.lam_x, memo.lam_g,
                             None, None, "", 0.0, memo.objective_scale)
             att = self._solve(np.asarray(memo.x, float), start)
-            self.attempts.append(att)
-            self._trajectory = to_trajectory(self.problem.robot, built.kernels.scheme,
-                                             att.solution, self.problem) \
-                if att.success else None
+            self._record(att)
             return att
         if previous is None:
             if self.motion is not None:
@@ -232,15 +294,13 @@ class CollocationSolve(MethodSolve):
         else:
             x0 = pack(lay, scales, slowed_start(previous.solution, self.factors, self.limits))
         att = self._solve(x0, previous)
-        self.attempts.append(att)
-        self._trajectory = to_trajectory(self.problem.robot, built.kernels.scheme,
-                                         att.solution, self.problem) if att.success else None
+        self._record(att)
         return att
 
     def _numbers(self, scale: float) -> NumericNLP:
         """The bounds and parameters of the next solve, with the objective scaled by
         ``scale``."""
-        return numeric_nlp(self.problem, self.built, factors=self.factors,
+        return numeric_nlp(self.nlp_problem, self.built, factors=self.factors,
                            fractions=self.fractions, phase_guess=self._phase_guess,
                            regularization=setting(self.problem, "regularization"),
                            objective_scale=scale)
@@ -262,7 +322,7 @@ class CollocationSolve(MethodSolve):
         return Attempt("carried", True, 0, x, None, lam_x, lam_g, None, None, "", 0.0,
                        end.objective_scale)
 
-    def _solve(self, x0: np.ndarray, warm: Attempt | None) -> Attempt:
+    def _solve(self, x0: np.ndarray, warm: Attempt | None, near: bool = False) -> Attempt:
         problem, built = self.problem, self.built
         if warm is not None:
             scale = warm.objective_scale
@@ -276,7 +336,7 @@ class CollocationSolve(MethodSolve):
         if warm is not None:
             args.update(lam_x0=warm.lam_x, lam_g0=warm.lam_g)
         # the first solve on a refined mesh starts near the optimum (the previous mesh's)
-        near = self.refinements or self.near_start
+        near = near or self.refinements or self.near_start
         if warm is not None:
             start = "refined" if warm.status == "carried" else "warm"
         else:
@@ -358,7 +418,7 @@ class CollocationSolve(MethodSolve):
 
     def explain_failure(self) -> str:
         """Why the last attempt failed, in words (see :mod:`planner.collocation.diagnose`)."""
-        return failure_message(self.problem, self.built, self.attempts[-1])
+        return failure_message(self.nlp_problem, self.built, self.attempts[-1])
 
     def refine(self, result: PlanResult) -> PlanResult:
         """While the accuracy or the check between points fails, refine the mesh where
@@ -379,7 +439,7 @@ class CollocationSolve(MethodSolve):
             sol = current.attempts[-1].solution
             nxt = CollocationSolve(self.problem, guess=current.trajectory,
                                    progress=self.progress, mesh=mesh,
-                                   guess_phases=sol.durations)
+                                   guess_phases=sol.durations, left_out=current.left_out)
             nxt.refinements = current.refinements + 1
             start = setting(self.problem, "refine_start")
             if start != "near":
@@ -431,7 +491,7 @@ class CollocationSolve(MethodSolve):
         steers the solve and its verdict besides (the collocation options: accuracy,
         mesh rounds, re-solves, ...; the output rate of the exported rows' check)."""
         lay = self.built.layout
-        num = numeric_nlp(self.problem, self.built,
+        num = numeric_nlp(self.nlp_problem, self.built,
                           factors=PointFactors.ones(lay, self.built.structure),
                           fractions=self.fractions, phase_guess=np.ones(lay.P),
                           regularization=setting(self.problem, "regularization"))

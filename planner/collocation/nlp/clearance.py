@@ -252,6 +252,43 @@ def fill_clearance_bounds(lay, margin: float, extra: np.ndarray | None,
             ubg[rows[key]] = np.inf
 
 
+def obstacle_row_shortfall(built, x: np.ndarray, fractions: np.ndarray, obstacle,
+                           margin: float, extra: np.ndarray | None) -> float:
+    """How far [m] the rows one obstacle would have in ``built``'s NLP fall short of
+    their bounds at the point ``x`` (0 when every one holds): its clearance rows at the
+    nodes and midpoints, and, when ``built`` has the bound between points, its
+    ``clear_interval`` rows; the same kernels, margin and per-interval ``extra`` (N,)
+    [m] as :func:`add_clearance_blocks` and :func:`fill_clearance_bounds` give them, so
+    that an obstacle left out of the NLP whose shortfall is 0 is certified exactly as if
+    its rows had been there (more strictly: IPOPT meets a row only to its tolerance)."""
+    from planner.geometry import obstacle_kind, obstacle_parameters
+
+    s, lay = built.structure, built.layout
+    kind = obstacle_kind(obstacle)
+    point, interval = clearance_kernels(s.model, s.scheme, kind)
+    x = np.asarray(x, float).ravel()
+    n, N = lay.n, lay.N
+    par = np.asarray(obstacle_parameters(obstacle), float)[:, None]
+    e = np.zeros(N) if extra is None else np.asarray(extra, float)
+    node_extra = np.maximum(np.append(e, e[-1]), np.insert(e, 0, e[0]))
+
+    def worst(values, bound) -> float:  # values (rows, places) / UNIT, bound (places,)
+        return float(np.max(bound[None, :] - np.asarray(values, float) * UNIT, initial=0.0))
+
+    nodes = x[lay.node[:, :n].T]
+    short = max(0.0, worst(point.map(N + 1)(nodes, np.tile(par, (1, N + 1))),
+                             margin + node_extra))
+    if lay.midpoints:
+        mids = x[lay.mid[:, :n].T]
+        short = max(short, worst(point.map(N)(mids, np.tile(par, (1, N))), margin + e))
+    if s.clearance_between:
+        u = np.hstack([lay.node[:-1]] + ([lay.mid] if lay.midpoints else [])
+                      + [lay.t_interval[:, None], lay.node[1:]]).T
+        wp = np.vstack([np.asarray(fractions, float)[None, :], np.tile(par, (1, N))])
+        short = max(short, worst(interval.map(N)(x[u], wp), margin + e))
+    return max(short, 0.0)
+
+
 GIVEN_TOLERANCE = 1e-4  # [m]: the check's tolerance on a clearance (0.1 mm)
 
 
@@ -323,5 +360,6 @@ def tighten_clearance(extra: np.ndarray, check, margin: float) -> int:
 
 
 __all__ = ["KINDS", "SELF", "UNIT", "add_clearance_blocks", "clearance_groups",
-           "clearance_kernels", "fill_clearance_bounds", "split_bernstein",
+           "clearance_kernels", "fill_clearance_bounds", "obstacle_row_shortfall",
+           "split_bernstein",
            "tighten_clearance", "travel_bound_expr"]
