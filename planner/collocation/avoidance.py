@@ -283,6 +283,7 @@ def solve_avoiding(problem: Problem, *,
                            guess_phases=sol.durations, near_start=True,
                            **left(first.left_out))
             solve.notes += motions[k].notes + [
+                n for n in first.notes if "taken into the NLP" in n] + [
                 f"avoidance: solved first with the clearance at the points only "
                 f"({first.attempts[-1].iterations} iterations), then from that solution"]
         else:
@@ -311,7 +312,8 @@ def solve_avoiding(problem: Problem, *,
         chosen.notes.append(
             f"clearance: {len(far)} of {len(problem.obstacles)} obstacles farther than "
             f"{FAR:g} m beyond the margin from every guess left out of the NLP; their rows "
-            "(at the points and between them) evaluated on every solution instead")
+            "(at the points and between them) evaluated on every solution instead, and an "
+            "obstacle taken in where they did not hold")
     if len(tried) > 1:
         chosen.solve_time = sum(r.solve_time for r in tried)
     return chosen

@@ -225,16 +225,17 @@ class CollocationSolve(MethodSolve):
     def attempt(self) -> Attempt:
         """One IPOPT solve under the current bounds: the first from the guess; later ones
         warm from the previous attempt, slowed down into the tightened bounds. With
-        obstacles :attr:`left_out`, solved again (near, from the solution) with each one
-        whose rows do not hold there taken into the NLP, until all hold."""
+        obstacles :attr:`left_out`, each one whose rows do not hold on the solution is
+        taken into the NLP and the solve started again from this object's guess (which
+        avoids every obstacle; the solution may run through the one taken in), until all
+        hold."""
         att = self._attempt()
         while att.success and self.left_out:
             late = self._uncertified(att)
             if not late:
                 break
             self._take_in(late)
-            att = self._solve(np.asarray(att.x, float).ravel(), None, near=True)
-            self._record(att)
+            att = self._attempt(fresh=True)
         return att
 
     def _uncertified(self, att: Attempt) -> tuple[int, ...]:
@@ -256,18 +257,20 @@ class CollocationSolve(MethodSolve):
         self.factors = factors
         self.notes.append(f"clearance: {names} taken into the NLP (its rows, left out as "
                           "far from the guess, did not all hold on a solution); solved "
-                          "again from that solution")
+                          "again from the guess")
 
     def _record(self, att: Attempt) -> None:
         self.attempts.append(att)
         self._trajectory = to_trajectory(self.problem.robot, self.built.kernels.scheme,
                                          att.solution, self.problem) if att.success else None
 
-    def _attempt(self) -> Attempt:
+    def _attempt(self, fresh: bool = False) -> Attempt:
+        """One solve (see :meth:`attempt`); ``fresh``: from the guess, whatever came
+        before."""
         built, lay = self.built, self.built.layout
         scales = built.kernels.scales
-        previous = self.attempts[-1] if self.attempts else None
-        if previous is None and self.remembered is not None:
+        previous = self.attempts[-1] if self.attempts and not fresh else None
+        if previous is None and self.remembered is not None and not fresh:
             memo = self.remembered  # the same problem's last solution, warm
             self.factors = copy.deepcopy(memo.factors)
             self._phase_guess = memo.phase_guess
@@ -286,10 +289,11 @@ class CollocationSolve(MethodSolve):
                 motion = trajectory_guess(self.problem, self.guess)
             else:
                 motion = default_guess(self.problem)
-            self.notes += motion.notes
+            if not fresh:
+                self.notes += motion.notes
             self._phase_guess = motion.phase_durations
             x0 = initial_point(lay, scales, motion, self.fractions)
-            if self.carried is not None:  # a refined mesh, warm from the previous one
+            if self.carried is not None and not fresh:  # a refined mesh, warm from the last
                 previous = self._carried_start(x0)
         else:
             x0 = pack(lay, scales, slowed_start(previous.solution, self.factors, self.limits))
@@ -322,7 +326,7 @@ class CollocationSolve(MethodSolve):
         return Attempt("carried", True, 0, x, None, lam_x, lam_g, None, None, "", 0.0,
                        end.objective_scale)
 
-    def _solve(self, x0: np.ndarray, warm: Attempt | None, near: bool = False) -> Attempt:
+    def _solve(self, x0: np.ndarray, warm: Attempt | None) -> Attempt:
         problem, built = self.problem, self.built
         if warm is not None:
             scale = warm.objective_scale
@@ -336,7 +340,7 @@ class CollocationSolve(MethodSolve):
         if warm is not None:
             args.update(lam_x0=warm.lam_x, lam_g0=warm.lam_g)
         # the first solve on a refined mesh starts near the optimum (the previous mesh's)
-        near = near or self.refinements or self.near_start
+        near = self.refinements or self.near_start
         if warm is not None:
             start = "refined" if warm.status == "carried" else "warm"
         else:
