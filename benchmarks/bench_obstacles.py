@@ -11,6 +11,13 @@ NLP but inactive). Each timed plan starts with the process's caches emptied
 compiled kernel libraries, made once per machine, are compiled (or loaded) by an
 untimed warm-up first. Each case is the median of REPEATS plans.
 
+Each case runs in a fresh process that plans the obstacle-free reference REPEATS times
+too, just before the case: the ratio is the case's median over the reference's, both
+under the same load. ``--before REV`` runs every case a second time with the code of
+commit ``REV`` (a temporary git worktree; this script, with ``planner`` imported from
+that tree), interleaved with this tree's, so that both meet the same load; ``--cases``
+picks cases (comma-separated labels of :data:`CASES`).
+
 Run ``python benchmarks/bench_obstacles.py`` (``--no-write`` to only print); it replaces
 its own section of ``benchmarks/RESULTS.md``. Run it once: the machine is shared.
 """
@@ -19,8 +26,12 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
+import os
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -77,43 +88,89 @@ def penetration_1khz(p, traj) -> float:
     return float(exact.batch(traj.q_poly(t)).min())
 
 
+CASES = {  # label -> the problem
+    "1 sphere": lambda: problem([BALL]),
+    "3 spheres": lambda: problem([BALL] + FAR[:2]),
+    "10 spheres": lambda: problem([BALL] + FAR[:9]),
+    "pillar (a capsule)": lambda: planner.load_scenario(PILLAR),
+    "1 sphere, points only": lambda: problem([BALL], between=False),
+}
+
+
+def run_case(label: str) -> dict:
+    """One case in this process: the kernels warmed up, the reference planned REPEATS
+    times, then the case (see the module's docstring)."""
+    warm_up()
+    base, base_time = timed(problem([]))
+    p = CASES[label]()
+    r, wall = timed(p)
+    clearance = penetration_1khz(p, r.trajectory) if r.trajectory is not None else None
+    return {"label": label, "success": r.success, "wall": wall, "reference": base_time,
+            "reference_iterations": base.iterations, "reference_duration": base.duration,
+            "duration": r.trajectory.duration if r.trajectory is not None else None,
+            "iterations": r.iterations, "clearance": clearance}
+
+
+def in_process(tree: Path, label: str) -> dict:
+    """:func:`run_case` in a fresh process with ``planner`` from ``tree``."""
+    env = dict(os.environ, PYTHONPATH=str(tree))
+    proc = subprocess.run([sys.executable, __file__, "--case", label], capture_output=True,
+                          text=True, env=env, cwd=tree, timeout=3600)
+    if proc.returncode != 0:
+        raise RuntimeError(f"{label} in {tree}: {proc.stderr[-2000:]}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--no-write", action="store_true")
+    parser.add_argument("--before", help="also run the cases with the code of this commit")
+    parser.add_argument("--cases", default=",".join(CASES))
+    parser.add_argument("--case", help=argparse.SUPPRESS)  # one case, in this process
     args = parser.parse_args(argv)
+    if args.case:
+        print(json.dumps(run_case(args.case)))
+        return 0
     header = machine(["casadi", "numpy"])
-    warm_up()
+    labels = [c for c in args.cases.split(",") if c]
+    trees = {"this tree": ROOT}
+    tmp = Path(tempfile.mkdtemp(prefix="bench_obstacles_"))
+    if args.before:
+        before = tmp / "before"
+        subprocess.run(["git", "worktree", "add", "--detach", str(before), args.before],
+                       cwd=ROOT, check=True, capture_output=True)
+        trees = {f"before ({args.before})": before, "this tree": ROOT}
     rows = []
-    base, base_time = timed(problem([]))
-    rows.append(("none (reference)", base, base_time, None))
-    for count in (1, 3, 10):
-        p = problem([BALL] + FAR[:count - 1])
-        r, wall = timed(p)
-        clearance = penetration_1khz(p, r.trajectory) if r.success else None
-        rows.append((f"{count} sphere{'s' if count > 1 else ''}", r, wall, clearance))
-    pillar = planner.load_scenario(PILLAR)
-    assert pillar.collocation.intervals == INTERVALS
-    r, wall = timed(pillar)
-    rows.append(("pillar (a capsule)", r, wall,
-                 penetration_1khz(pillar, r.trajectory) if r.success else None))
-    p_pts = problem([BALL], between=False)
-    r_pts, wall_pts = timed(p_pts)
-    pen = penetration_1khz(p_pts, r_pts.trajectory) if r_pts.trajectory is not None else None
-    rows.append(("1 sphere, points only", r_pts, wall_pts, pen))
+    try:
+        for label in labels:
+            for code, tree in trees.items():
+                out = in_process(tree, label)
+                rows.append((code, out))
+                print(json.dumps({"code": code, **out}), flush=True)
+    finally:
+        if args.before:
+            subprocess.run(["git", "worktree", "remove", "--force", str(tmp / "before")],
+                           cwd=ROOT, capture_output=True)
+    end_load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
     lines = ["## Obstacles (bench_obstacles.py)", "", header,
-             "The machine is shared with other engineers' jobs (2 cores, 8 users): compare "
-             "the ratios, measured in one run, not the seconds.", "",
+             "The machine is shared with other engineers' jobs (2 cores): compare the "
+             "ratios, each measured in one process, not the seconds. Load average "
+             f"{end_load} at the end.", "",
              f"Chula 2 reference motion, Hermite-Simpson, {INTERVALS} intervals; sphere 1 "
              "across the obstacle-free optimum, the others away from the motion. Wall: "
              f"median of {REPEATS} plans, each from emptied caches (NLP built anew), "
-             "compiled kernels from the kernel cache.", "",
-             "| obstacles | success | wall [s] (build + guess + solves) | ratio | duration [s] | "
-             "IPOPT iterations | min clearance at 1 kHz [mm] |", "|---|---|---|---|---|---|---|"]
-    for label, r, wall, c in rows:
-        cl = "-" if c is None else f"{1000 * c:.2f}"
-        dur = f"{r.trajectory.duration:.4g}" if r.trajectory is not None else "-"
-        lines.append(f"| {label} | {r.success} | {wall:.3g} | {wall / base_time:.2f} | {dur} | "
-                     f"{r.iterations} | {cl} |")
+             "compiled kernels from the kernel cache. Each case runs in a fresh process "
+             "that first plans the obstacle-free reference (20 IPOPT iterations, 0.6206 s) "
+             f"{REPEATS} times: ratio = case / reference, both medians.", "",
+             "| obstacles | code | success | wall [s] (build + guess + solves) | reference "
+             "[s] | ratio | duration [s] | IPOPT iterations | min clearance at 1 kHz [mm] |",
+             "|---|---|---|---:|---:|---:|---:|---:|---:|"]
+    for code, r in rows:
+        cl = "-" if r["clearance"] is None else f"{1000 * r['clearance']:.2f}"
+        dur = "-" if r["duration"] is None else f"{r['duration']:.6g}"
+        lines.append(f"| {r['label']} | {code} | {r['success']} | {r['wall']:.3g} | "
+                     f"{r['reference']:.3g} | {r['wall'] / r['reference']:.2f} | {dur} | "
+                     f"{r['iterations']} | {cl} |")
     lines += ["", "A negative minimum clearance is a penetration: with constraints at the "
               "collocation points only, a link passes through the ball between points "
               "when the value is below zero; with the bound between points it keeps the "
