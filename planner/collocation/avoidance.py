@@ -17,6 +17,10 @@ way around. The ways are ordered by what their joints' travels need (the guess's
 durations), the clearly slower ones left out, the others ranked by a cheap solve, and
 the best solved in full (:func:`solve_avoiding`). A phase with no collision-free path
 found is a failed result (status infeasible) naming the pair that blocks it.
+
+Obstacles that every guess keeps far from the links (:func:`far_obstacles`) are left out
+of the NLP; their rows are evaluated on every solution and an obstacle whose rows fall
+short is taken in (:class:`~planner.collocation.method.CollocationSolve`, ``left_out``).
 """
 
 from __future__ import annotations
