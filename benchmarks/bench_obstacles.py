@@ -88,12 +88,12 @@ def penetration_1khz(p, traj) -> float:
     return float(exact.batch(traj.q_poly(t)).min())
 
 
-CASES = {  # label -> the problem
+CASES = {  # label (without commas: --cases splits at them) -> the problem
     "1 sphere": lambda: problem([BALL]),
     "3 spheres": lambda: problem([BALL] + FAR[:2]),
     "10 spheres": lambda: problem([BALL] + FAR[:9]),
     "pillar (a capsule)": lambda: planner.load_scenario(PILLAR),
-    "1 sphere, points only": lambda: problem([BALL], between=False),
+    "1 sphere at the points only": lambda: problem([BALL], between=False),
 }
 
 
