@@ -143,8 +143,8 @@ class CollocationSolve(MethodSolve):
             rows are evaluated on the solution
             (:func:`~planner.collocation.nlp.clearance.obstacle_row_shortfall`); an
             obstacle whose rows do not all hold is taken into the NLP and the problem
-            solved again from that solution, so a solution returned meets every
-            obstacle's rows. The check between points checks every obstacle.
+            solved again from the guess, so a solution returned meets every obstacle's
+            rows. The check between points checks every obstacle.
 
     Attributes:
         problem, limits: the problem and its effective limits.
