@@ -271,7 +271,7 @@ def solve_avoiding(problem: Problem, *,
         first = method(points_only, progress=watch, motion=motion, **left(far))
         first.build()
         att = first.attempt()
-        spent += att.iterations
+        spent += sum(a.iterations for a in first.attempts)  # with any obstacle taken in
         value = first.objective_value(att.solution) if att.success else np.inf
         ranked.append((value, k, first))
     solved = len(ranked)
