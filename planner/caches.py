@@ -25,9 +25,11 @@ The caches (name: key -> value, bound); a model is a
   None, a note), 32.
 - ``collocation.clearance_library``: (model, scheme, obstacle kind) -> the compiled
   clearance library on disk or None, 32.
-- ``collocation.loaded``: (model, scheme, kernel name) or (model, scheme, obstacle kind,
-  'point' or 'interval') -> the kernel loaded from its library with its derivatives,
-  256.
+- ``collocation.constraint_library``: (model, scheme, constraint) -> the compiled
+  library of the constraint's row kernel on disk or None, 64.
+- ``collocation.loaded``: (model, scheme, kernel name), (model, scheme, obstacle kind,
+  'point' or 'interval') or (model, scheme, 'constraint', its name) -> the kernel
+  loaded from its library with its derivatives, 256.
 - ``collocation.clearance_kernels``: (model, scheme, obstacle kind) -> the point and
   interval clearance kernels, 32.
 - ``collocation.ik``: (model, with axis) -> the inverse-kinematics solver, 16.

@@ -83,3 +83,35 @@ def test_a_plan_on_quick_libraries_equals_the_virtual_machines(fresh, chula2, mo
     plain = solve(problem)
     assert plain.success
     assert abs(quick.duration - plain.duration) <= 1e-9 * plain.duration
+
+
+def test_the_constraints_row_kernels_are_compiled_with_the_same_numbers(fresh, chula2):
+    """The planner's own constraints (here the jerk and effort-rate rows) are evaluated
+    by compiled code equal to their SX kernels; a script's own constraint is not
+    compiled (its rows may hold numbers its source does not show)."""
+    from planner.collocation.nlp.constraints import constraint_kernel
+    from planner.constraints import constraints
+    from planner.constraints.base import Constraint
+
+    model = dataclasses.replace(chula2.model, name="constraint-kernels")
+    rng = np.random.default_rng(7)
+    for name in ("jerk", "effort_rate"):
+        c = constraints()[name]
+        fast = compiled.compiled_constraint(model, "hermite_simpson", c)
+        assert fast is not None, name
+        ext, der = fast
+        f = constraint_kernel(model, "hermite_simpson", c).function
+        args = [rng.uniform(-1, 1, f.size_in(i)) for i in range(f.n_in())]
+        assert np.allclose(np.array(ext(*args)), np.array(f(*args)), rtol=1e-13,
+                           atol=1e-13), name
+        jac = local_derivatives(f).jac
+        assert np.allclose(np.array(der.jac(*args)), np.array(jac(*args)), rtol=1e-12,
+                           atol=1e-12), name
+
+    class ScriptBound(Constraint):
+        name = "script_bound"
+
+        def usage(self, samples, ctx, grid=None):
+            return np.zeros((len(samples.t), 1))
+
+    assert compiled.constraint_library(model, "hermite_simpson", ScriptBound()) is None

@@ -337,3 +337,52 @@ def compiled_clearance(model: RobotModel, scheme: str, kind: str, which: str
     which_of = {"point": 0, "interval": 1}[which]
     return _loaded((model, scheme, kind, which), path,
                    lambda: clearance_kernels(model, scheme, kind)[which_of])
+
+
+# What every constraint's row kernel is written from, besides _SOURCES and its own module.
+_CONSTRAINT_SOURCES = ("planner.collocation.nlp.constraints", "planner.constraints.base")
+
+
+@caches.memoize("collocation.constraint_library", 64)
+def constraint_library(model: RobotModel, scheme: str, constraint) -> Path | None:
+    """The shared library of the row kernel of ``constraint`` (one of the planner's own,
+    :mod:`planner.constraints`) for ``model`` and ``scheme``, compiled now if missing;
+    None when compiling is off or fails, or for a constraint defined elsewhere (a
+    script's own: its rows may hold numbers its source does not show, so it keeps the
+    SX kernel)."""
+    import importlib
+
+    from planner.collocation.nlp.constraints import constraint_kernel
+
+    module = type(constraint).__module__
+    if not enabled() or not module.startswith("planner.constraints."):
+        return None
+    sources = [Path(importlib.import_module(m).__file__).read_text(encoding="utf-8")
+               for m in (*_CONSTRAINT_SOURCES, module)]
+    digest = hashlib.sha256("\n".join([_digest(model, scheme), constraint.name, *sources])
+                            .encode()).hexdigest()[:20]
+    target = cache_dir() / f"plc_con_{constraint.name}_{digest}.so"
+    if _built(target) is not None:
+        return _built(target)
+    function = constraint_kernel(model, scheme, constraint).function
+    _tell(f"compiling the {constraint.name} kernel of {model.name} ({scheme}), once per model")
+    try:
+        _compile_functions([function], target)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    finally:
+        _tell("")
+    return _built(target)
+
+
+def compiled_constraint(model: RobotModel, scheme: str, constraint
+                        ) -> tuple[ca.Function, LocalDerivatives] | None:
+    """The compiled row kernel of ``constraint`` with its derivatives (same signatures
+    and nonzero patterns as the SX one), or None (:func:`constraint_library`)."""
+    from planner.collocation.nlp.constraints import constraint_kernel
+
+    path = constraint_library(model, scheme, constraint)
+    if path is None:
+        return None
+    return _loaded((model, scheme, "constraint", constraint.name), path,
+                   lambda: constraint_kernel(model, scheme, constraint).function)

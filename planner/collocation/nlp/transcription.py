@@ -30,7 +30,12 @@ import numpy as np
 from planner import caches
 from planner.collocation.nlp.blocks import AssembledNLP, Block, assemble
 from planner.collocation.nlp.clearance import add_clearance_blocks
-from planner.collocation.nlp.compiled import compiled_clearance, compiled_kernel, library
+from planner.collocation.nlp.compiled import (
+    compiled_clearance,
+    compiled_constraint,
+    compiled_kernel,
+    library,
+)
 from planner.collocation.nlp.constraints import add_constraint_blocks
 from planner.collocation.nlp.kernels import Kernels, build_kernels
 from planner.collocation.nlp.structure import Layout, Structure
@@ -125,7 +130,8 @@ def _build(s: Structure) -> BuiltNLP:
     clearance_blocks = add_clearance_blocks(lay, s, interval_vars, w,
                                             between=s.clearance_between)
     blocks += clearance_blocks
-    blocks += add_constraint_blocks(lay, s, interval_vars, w)
+    constraint_blocks = add_constraint_blocks(lay, s, interval_vars, w)
+    blocks += constraint_blocks
     if P > 1:
         blocks.append(Block("duration", _linear("plc_duration", P), lay.t[:, None],
                             np.zeros((0, 1), int), np.array([[lay.row_duration]])))
@@ -142,6 +148,11 @@ def _build(s: Structure) -> BuiltNLP:
         place, kind = b.name.split("_", 2)[1:]
         fast = compiled_clearance(s.model, s.scheme, kind, "interval" if place == "interval"
                                   else "point")
+        if fast is not None:
+            replace[b.name] = fast
+    by_name = {c.name: c for c in s.constraints}
+    for b in constraint_blocks:  # named con_{node,mid,interval}_{constraint}
+        fast = compiled_constraint(s.model, s.scheme, by_name[b.name.split("_", 2)[2]])
         if fast is not None:
             replace[b.name] = fast
     nlp = assemble(blocks, lay.nx, lay.np, lay.ng, replace=replace)
