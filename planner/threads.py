@@ -5,8 +5,9 @@ IPOPT factorises its KKT systems with MUMPS, which calls the OpenBLAS that CasAD
 blocks of the planner's KKT systems are small (a few joints' states per collocation
 point), so the threads mostly wait for each other, and on a busy machine each wait
 lasts a scheduling slice. Measured on a 12-joint chain (Hermite–Simpson, 50 intervals,
-25 IPOPT iterations, 2 cores at load 10): 25.6 s wall and 3.6 s CPU with the default,
-10.0 s and 1.8 s with one thread (``benchmarks/RESULTS.md``, "BLAS threads").
+2 cores): its first 25 IPOPT iterations at load 10 took 25.6 s wall and 3.6 s CPU with
+the default, 10.0 s and 1.8 s with one thread; its whole plan (804 iterations) 221
+against 143 s CPU (``benchmarks/RESULTS.md``, "BLAS threads inside IPOPT").
 
 :func:`limit_blas_threads` sets that OpenBLAS to one thread before a solver is made,
 unless the user chose a number in ``OPENBLAS_NUM_THREADS`` (then OpenBLAS has read it and
