@@ -60,7 +60,7 @@ def summary_text(result: PlanResult, usage: LimitUsage | None = None, *,
     if result.trajectory is not None and p.limits.has_rates:
         lines.append("")
         lines.extend(rate_table(result))
-    lines += clearance_lines(result)
+    lines += section_lines(result)  # the clearance's
     lines += constraint_lines(result)
     if result.verification:
         lines.append("")
@@ -75,6 +75,15 @@ def summary_text(result: PlanResult, usage: LimitUsage | None = None, *,
     return "\n".join(lines)
 
 
+def section_lines(result: PlanResult) -> list[str]:
+    """The report's sections of the constraints that have one (``report_section``: the
+    clearance, a line per obstacle), in their order."""
+    from planner.constraints import constraints
+
+    return [line for c in constraints(every=True).values() if c.report_section
+            for line in c.report_lines(result)]
+
+
 def constraint_lines(result: PlanResult) -> list[str]:
     """One line per constraint of :mod:`planner.constraints` that the problem sets and
     whose items are not the joints (the tool speed, the tilt): its own report line, with
@@ -83,7 +92,7 @@ def constraint_lines(result: PlanResult) -> list[str]:
 
     worst = (result.verification or {}).get("worst_usage") or {}
     lines = [c.report_line(result.problem, worst[c.name]) for c in active(result.problem)
-             if not c.per_joint and c.name in worst]
+             if not c.per_joint and not c.report_section and c.name in worst]
     return [""] + lines if lines else []
 
 
@@ -161,23 +170,6 @@ def rate_table(result: PlanResult) -> list[str]:
     return [f"jerk and effort-rate usage ({units}; fraction of the limit, "
             f"{check.per_interval + 1} samples per interval):",
             *("  " + line for line in format_table(header, rows, align))]
-
-
-def clearance_lines(result: PlanResult) -> list[str]:
-    """A line per obstacle (then the self pairs): closest link, smallest clearance, when."""
-    from planner.geometry.motion import motion_clearance
-
-    far = len(getattr(result.problem, "far_obstacles", ()))
-    left_out = [f"  {far} obstacles out of reach of every link: left out (they cannot "
-                "come within the margin)"] if far else []
-    summary = motion_clearance(result.problem, result.trajectory)
-    if summary is None:
-        return ["", "clearance:", *left_out] if far else []
-    out = ["", f"clearance (margin {summary.margin:g} m, smallest over the motion):"]
-    for a in summary.approaches:
-        link = a.pair.split(" vs ")[0] if a.obstacle != "self" else a.pair
-        out.append(f"  {a.obstacle}: {link}, {a.clearance * 1000:.2f} mm at {a.time:.4g} s")
-    return out + left_out
 
 
 def baseline_line(baseline: dict[str, Any]) -> str:

@@ -12,14 +12,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from planner.check import Check
-from planner.collocation.nlp.clearance import fill_clearance_bounds
 from planner.collocation.nlp.constraints import fill_constraint_numbers
 from planner.collocation.nlp.constraints import ones as constraint_ones
 from planner.collocation.nlp.structure import Layout
 from planner.collocation.nlp.transcription import BuiltNLP, smoothing_weights
 from planner.constraints import joint_limit_constraints
 from planner.constraints.joint_limits import POSITION_MARGIN  # noqa: F401 (re-exported)
-from planner.problem import JointTarget, Problem, ToolTarget
+from planner.problem import JointTarget, Problem
 
 T_MIN = 1e-3  # shortest phase [s]
 T_MAX = 1e3  # longest phase when nothing else bounds it [s]
@@ -199,11 +198,6 @@ def numeric_nlp(problem: Problem, built: BuiltNLP, *, factors: PointFactors,
         for r, (kind, j) in enumerate(built.kernels.interior_kinds):
             low, high = interval_bounds[kind]
             lbg[lay.rows_interior[:, r]], ubg[lay.rows_interior[:, r]] = low[:, j], high[:, j]
-    for i, target in enumerate(targets):
-        rows = lay.rows_target[i]
-        if isinstance(target, ToolTarget) and target.axis is not None:
-            ubg[rows[-1]] = np.inf  # the axis points along the target, not against it
-    fill_clearance_bounds(lay, problem.clearance, factors.clearance, lbg, ubg)
     if lay.row_duration is not None:
         lbg[lay.row_duration] = duration if (fixed and duration is not None) else 0.0
         ubg[lay.row_duration] = np.inf if duration is None else duration
@@ -216,21 +210,8 @@ def numeric_nlp(problem: Problem, built: BuiltNLP, *, factors: PointFactors,
     if len(lay.p_reg):
         p[lay.p_reg] = objective_scale * smoothing_weights(lay, fractions, phase_guess,
                                                            regularization)
-    if lay.p_obstacle:
-        from planner.geometry import obstacle_kind, obstacle_parameters
-
-        seen = dict.fromkeys(lay.p_obstacle, 0)
-        for obstacle in problem.obstacles:
-            kind = obstacle_kind(obstacle)
-            p[lay.p_obstacle[kind][seen[kind]]] = obstacle_parameters(obstacle)
-            seen[kind] += 1
-    fill_constraint_numbers(problem, built, factors.constraints, lbg, ubg, p)
-    for i, target in enumerate(targets):
-        if isinstance(target, ToolTarget):
-            idx = lay.p_target[i]
-            p[idx[:3]] = target.position
-            if target.axis is not None:
-                p[idx[3:]] = axis_frame(target.axis)
+    # each constraint's rows and parameters: the tool targets, the clearance, the limits
+    fill_constraint_numbers(problem, built, factors, lbg, ubg, p)
     return NumericNLP(lbx, ubx, lbg, ubg, p)
 
 

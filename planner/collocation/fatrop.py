@@ -50,7 +50,6 @@ from planner.collocation.method import (
     setting_or,
     slowed_start,
 )
-from planner.collocation.nlp.clearance import fill_clearance_bounds
 from planner.collocation.nlp.constraints import fill_constraint_numbers
 from planner.collocation.nlp.structure import target_kind
 from planner.collocation.schemes import get_scheme
@@ -105,6 +104,11 @@ class _StageView:
             self.constraint_rows = stage.constraint_rows
             self.p_constraint = stage.p_constraint
             self.clearance_rows = stage.clearance_rows
+            self.p_obstacle = stage.p_obstacle
+            goal = stage.constraint_rows.get("tool_targets", {})  # the goal's, if a tool
+            self.rows_target = [np.concatenate([r.ravel() for r in goal.values()])
+                                if goal else np.zeros(0, int)]
+            self.p_target = [stage.p_constraint.get("tool_targets")]
 
         def target_node(self, i: int) -> int:
             return self.N  # no via points: the goal is the last node
@@ -140,7 +144,7 @@ def structure_of(problem: Problem) -> st.StageStructure:
         goal=target_kind(problem.goal),
         fixed_accelerations=tuple(end_acceleration(problem, t) is not None
                                   for t in (problem.start, problem.goal)),
-        constraints=active(problem),
+        constraints=active(problem, every=True),  # the limits, then the tool goal, clearance
         obstacle_kinds=tuple((k, kinds.count(k)) for k in KINDS if k in kinds),
         clearance_between=bool(setting(problem, "clearance_between_points")))
 
@@ -257,8 +261,6 @@ class FatropSolve(CollocationSolve):
         return self.built
 
     def _numbers(self, scale: float, phase_guess: float) -> st.StageNumbers:
-        from planner.geometry import obstacle_kind, obstacle_parameters
-
         problem, lim = self.problem, self.limits
         N = self.stage.structure.N
         start, goal = problem.start, problem.goal
@@ -269,21 +271,15 @@ class FatropSolve(CollocationSolve):
             smoothing = np.full(N, scale * setting(problem, "regularization")
                                 * phase_guess / N)
 
-        tool = target_kind(goal) != "joint"
         num = st.numbers(
             self.stage, lower=lim.lower, upper=lim.upper, velocity=lim.velocity,
             acceleration=lim.acceleration, effort=lim.effort, start=self._end(start),
             goal=self._end(goal), duration=problem.duration, fixed=w.kind == "minimum_torque",
             weights=(scale * w.time_weight, scale * w.torque_weight),
-            smoothing=smoothing, node_factors=self.factors.node,
-            target=(goal.position, goal.axis) if tool else None,
-            obstacles=tuple((obstacle_kind(o), obstacle_parameters(o))
-                            for o in problem.obstacles))
-        # the constraints' and the clearance's numbers, as the IPOPT transcription's
-        fill_constraint_numbers(problem, self.built, self.factors.constraints, num.lbg,
-                                num.ubg, num.p)
-        fill_clearance_bounds(self.built.layout, problem.clearance, self.factors.clearance,
-                              num.lbg, num.ubg)
+            smoothing=smoothing, node_factors=self.factors.node)
+        # each constraint's numbers (the tool goal's and the clearance's included), as in
+        # the IPOPT transcription
+        fill_constraint_numbers(problem, self.built, self.factors, num.lbg, num.ubg, num.p)
         return num
 
     def attempt(self) -> Attempt:

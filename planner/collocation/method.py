@@ -55,7 +55,6 @@ from planner.collocation.diagnose import OUT_OF_REACH, failure_message
 from planner.collocation.guess import Motion, default_guess, initial_point, trajectory_guess
 from planner.collocation.ipopt import SUCCESS, run, solver_for, status_of
 from planner.collocation.nlp import BuiltNLP, build_nlp, is_built, structure_of
-from planner.collocation.nlp.clearance import relax_at_given_points, tighten_clearance
 from planner.collocation.nlp.constraints import tighten_constraints
 from planner.collocation.settings import setting
 from planner.collocation.solution import Solution, pack, to_trajectory, unpack
@@ -191,9 +190,8 @@ class CollocationSolve(MethodSolve):
             self.build_time = time.perf_counter() - t0
             self.notes += self.built.notes
         self.factors = PointFactors.ones(self.built.layout, self.built.structure)
-        if self.factors.clearance is not None and self.problem.obstacles:
-            self.notes += relax_at_given_points(self.factors.clearance, self.built.layout,
-                                                self.problem)
+        for c in self.built.structure.constraints:  # e.g. the clearance at a given point
+            self.notes += c.start_notes(self.problem, self.built.layout, self.factors)
         self.fractions = uniform_fractions(self.built.layout) if self.mesh is None \
             else np.asarray(self.mesh.fractions, float)
         return self.built
@@ -300,11 +298,9 @@ class CollocationSolve(MethodSolve):
         found an excess (see :meth:`PointFactors.tighten`)."""
         lay = self.built.layout
         count = self.factors.tighten(check, lay.midpoints, MARGIN)
-        raised = tighten_clearance(self.factors.clearance, check, self.problem.clearance)
-        others = tighten_constraints(self.factors.constraints, check, MARGIN, lay.midpoints)
         words = [f"{count} interval bounds"] if count else []
-        words += [f"the clearance margin on {raised} intervals"] if raised else []
-        words += [f"the {name.replace('_', ' ')} rows" for name in others]
+        words += tighten_constraints(self.problem, self.built.structure, self.factors,
+                                     check, MARGIN, lay.midpoints)  # each constraint's
         return ", ".join(words)
 
     def resolve(self) -> bool:

@@ -21,13 +21,15 @@ u_k)``, then the start conditions (stage 0; a fixed duration as one more equalit
 there), then the stage's path constraints (the efforts at the node, the inner Bernstein
 coefficient of the interval's velocity for the trapezoidal scheme, the midpoint's
 equalities, efforts, velocity and acceleration for Hermite–Simpson), then (trapezoidal)
-the rows of the constraints of :mod:`planner.constraints` and of the clearance: those
+the rows of the constraints of :mod:`planner.constraints` (the limits, then the
+clearance), each constraint's :meth:`~planner.constraints.Constraint.stage_rows`: those
 at the node, and those over the interval, whose end is the stage's exact integral so that
 they are path constraints of stage k (the kernels of
 :mod:`planner.collocation.nlp.constraints` and :mod:`planner.collocation.nlp.clearance`,
 with ``z_1`` the integrated state and the interval's fraction 1 / N); the goal's
 position (joint goals) and velocity (and acceleration where fixed), the last node's
-efforts and point rows, and a tool goal's equalities (the kernels of
+efforts and point rows, and a tool goal's equalities (the constraint
+:mod:`planner.constraints.targets`, on the kernels of
 :mod:`planner.collocation.nlp.kernels`) close the list. The objective is a sum of
 stage terms: ``w_time T_0``, the torque integral by the scheme's quadrature with each
 stage's own ``T_k`` (equal at a solution), and for minimum-time problems the smoothing
@@ -46,7 +48,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from planner.collocation.bounds import POSITION_MARGIN, axis_frame
+from planner.collocation.bounds import POSITION_MARGIN
 from planner.collocation.nlp.kernels import build_kernels
 from planner.collocation.nlp.scaling import Scales
 from planner.collocation.solution import Solution
@@ -100,8 +102,9 @@ class StageStructure:
             :func:`planner.collocation.nlp.structure.target_kind` names it).
         fixed_accelerations: (start, goal): whether the end's acceleration is an
             equality (given, or zero under a jerk or effort-rate limit).
-        constraints: the constraints of :mod:`planner.constraints` the problem sets
-            (trapezoidal only; their numbers are parameters).
+        constraints: the constraints of :mod:`planner.constraints` the problem sets, the
+            limits then the tool targets and the clearance (trapezoidal only; their
+            numbers are parameters).
         obstacle_kinds: (kind, count) of the obstacles, as
             :attr:`planner.collocation.nlp.structure.Structure.obstacle_kinds`
             (trapezoidal only; their numbers are parameters).
@@ -133,16 +136,18 @@ class StageNLP:
         scales: the variables' scales.
         x_index: (N+1, 3n+1) the states' entries in x; u_index: (N, nu) the controls'.
         rows: name -> row indices of g ('effort' (N+1, n), 'interior' (N, n), 'start',
-            'goal', 'target' (the tool target's equalities), 'target_along' (its axis
-            along the target's), 'duration', 'mid_effort' (N, n), 'mid_velocity',
+            'goal', 'duration', 'mid_effort' (N, n), 'mid_velocity',
             'mid_acceleration').
         p_index: name -> parameter indices ('weights' (2,), 'inv_effort2' (n,),
-            'smoothing' (N,), 'target' (3 or 12)).
-        constraint_rows: constraint name -> place ('node' or 'interval') -> (places, m)
-            row indices, as :func:`planner.collocation.nlp.constraints.
-            add_constraint_blocks` lays them out; p_constraint: name -> its parameters.
-        clearance_rows: 'node' (N+1, m), 'interval' (N, w) row indices (empty without
-            obstacles); p_obstacle: kind -> (count, size) parameter indices.
+            'smoothing' (N,)).
+        constraint_rows: constraint name -> place -> (places, m) row indices, the
+            places its :meth:`~planner.constraints.Constraint.stage_rows` names ('node',
+            'interval'; the tool goal's 'target' and 'target_along', its axis along the
+            target's); p_constraint: name -> its parameters, as its
+            :meth:`~planner.constraints.Constraint.stage_parameters` took them.
+        clearance_rows: the clearance's constraint_rows, 'node' (N+1, m), 'interval'
+            (N, w) (empty without obstacles); p_obstacle: its parameters, kind ->
+            (count, size) indices.
         n: joints; nx: stage state size; nu: control size.
         solvers: per solver name, what the caller made of it (kept with the NLP).
     """
@@ -180,10 +185,7 @@ class StageNLP:
 def _parameters(structure: StageStructure, n: int):
     """The parameter vector's symbol and its index map: the time and torque weights,
     1 / effort limit^2 per joint, the smoothing weights per interval, then each
-    constraint's numbers, the tool target's, each obstacle's."""
-    from planner.collocation.nlp.constraints import constraint_kernel
-    from planner.collocation.nlp.structure import TOOL_PARAMS
-
+    constraint's numbers (:meth:`~planner.constraints.Constraint.stage_parameters`)."""
     N, at = structure.N, 0
     index: dict[str, np.ndarray] = {}
 
@@ -194,56 +196,28 @@ def _parameters(structure: StageStructure, n: int):
         return out
 
     index["weights"], index["inv_effort2"], index["smoothing"] = take(2), take(n), take(N)
-    p_constraint = {c.name: take(constraint_kernel(structure.model, structure.scheme,
-                                                   c).parameters)
+    p_constraint = {c.name: c.stage_parameters(structure, take)
                     for c in structure.constraints}
-    if structure.goal != "joint":
-        index["target"] = take(3 if structure.goal == "tool" else TOOL_PARAMS)
-    p_obstacle = {}
-    if structure.obstacle_kinds:
-        from planner.geometry import OBSTACLE_PARAMETERS
-
-        for kind, count in structure.obstacle_kinds:
-            p_obstacle[kind] = take(count * OBSTACLE_PARAMETERS[kind]).reshape(count, -1)
-    return ca.SX.sym("p", at), index, p_constraint, p_obstacle
+    return ca.SX.sym("p", at), index, p_constraint
 
 
-def _place_rows(structure: StageStructure, P, p_constraint, p_obstacle):
-    """The rows the constraints and obstacles put at a node and over an interval:
-    ``(node(z), interval(u))``, each returning [(name, expression)], ``z`` a node's
-    scaled (q, qd, qdd) and ``u`` an interval's scaled ``(z_0, T, z_1)`` (the kernels of
-    the IPOPT transcription, with the interval's fraction 1 / N of the duration)."""
-    from planner.collocation.nlp.clearance import SELF, clearance_groups, clearance_kernels
-    from planner.collocation.nlp.constraints import constraint_kernel
+def _place_rows(structure: StageStructure, P, p_constraint):
+    """The rows the constraints put at a node, over an interval and at the last node:
+    ``(node(z), interval(u), end(z))``, each returning [(name, expression, equality)],
+    ``z`` a node's scaled (q, qd, qdd) and ``u`` an interval's scaled ``(z_0, T, z_1)``
+    (each constraint's :meth:`~planner.constraints.Constraint.stage_rows`: the kernels
+    of the IPOPT transcription, with the interval's fraction 1 / N of the duration),
+    named ``<constraint>:<place>``."""
+    places = [(c.name, *c.stage_rows(structure, P, p_constraint[c.name]))
+              for c in structure.constraints]
 
-    model, scheme, N = structure.model, structure.scheme, structure.N
-    n = model.n
-    kernels = [(c, constraint_kernel(model, scheme, c).function)
-               for c in structure.constraints]
-    groups = []  # (point kernel, interval kernel, parameters) per obstacle, self pairs
-    for kind, count in clearance_groups(structure):
-        point, interval = clearance_kernels(model, scheme, kind)
-        for o in range(count):
-            par = ca.SX(0, 1) if kind == SELF else P[p_obstacle[kind][o]]
-            groups.append((point, interval, par))
-    w = ca.DM(1.0 / N)
+    def rows(which: int):
+        def of(arg) -> list:
+            return [(f"{name}:{place}", expr, equality) for name, *fs in places
+                    for place, expr, equality in fs[which](arg)]
+        return of
 
-    def node(z) -> list:
-        out = [(f"con_node_{c.name}", f(z, P[p_constraint[c.name]]))
-               for c, f in kernels if c.place == "point"]
-        if groups:
-            out.append(("clear_node", ca.vertcat(*[pk(z[:n], par) for pk, _, par in groups])))
-        return out
-
-    def interval(u) -> list:
-        out = [(f"con_interval_{c.name}", f(u, ca.vertcat(w, P[p_constraint[c.name]])))
-               for c, f in kernels if c.place == "interval"]
-        if groups and structure.clearance_between:
-            out.append(("clear_interval", ca.vertcat(*[ik(u, ca.vertcat(w, par))
-                                                       for _, ik, par in groups])))
-        return out
-
-    return node, interval
+    return rows(0), rows(1), rows(2)
 
 
 def build(structure: StageStructure) -> StageNLP:
@@ -264,10 +238,10 @@ def build(structure: StageStructure) -> StageNLP:
     nx, nu = 3 * n + 1, (n if trapezoidal else 4 * n)
     X = [ca.SX.sym(f"x{k}", nx) for k in range(N + 1)]
     U = [ca.SX.sym(f"u{k}", nu) for k in range(N)]
-    P, p_index, p_constraint, p_obstacle = _parameters(structure, n)
+    P, p_index, p_constraint = _parameters(structure, n)
     w_time, w_torque = P[p_index["weights"][0]], P[p_index["weights"][1]]
     inv_effort2 = P[p_index["inv_effort2"]]
-    node_rows, interval_rows = _place_rows(structure, P, p_constraint, p_obstacle)
+    node_rows, interval_rows, end_rows = _place_rows(structure, P, p_constraint)
     w, x_index, u_index = [], np.zeros((N + 1, nx), int), np.zeros((N, nu), int)
     at = 0
     for k in range(N + 1):
@@ -327,10 +301,10 @@ def build(structure: StageStructure) -> StageNLP:
                 f += P[p_index["smoothing"][k]] * ca.sumsqr(U[k])
             # the interval's end is the exact integral of this stage (x_k, u_k), so that
             # rows over interval k are path constraints of stage k
-            for name, expr in node_rows(X[k][:3 * n]):
-                add(name, expr, False)
-            for name, expr in interval_rows(ca.vertcat(X[k][:3 * n], T, z1)):
-                add(name, expr, False)
+            for name, expr, equality in node_rows(X[k][:3 * n]):
+                add(name, expr, equality)
+            for name, expr, equality in interval_rows(ca.vertcat(X[k][:3 * n], T, z1)):
+                add(name, expr, equality)
         else:
             qm, vm, am = mid
             qm_var, vm_var = U[k][:n] * sc.q, U[k][n:2 * n] * sc.qd
@@ -347,26 +321,20 @@ def build(structure: StageStructure) -> StageNLP:
     tau = rnea(q, v, a) / sc.tau
     add("effort", tau, False)
     if trapezoidal:
-        for name, expr in node_rows(X[N][:3 * n]):
-            add(name, expr, False)
-    if structure.goal != "joint":
-        fun = kernels.tool if structure.goal == "tool" else kernels.tool_axis
-        out = fun(X[N][:n], P[p_index["target"]])
-        add("target", out[:5] if structure.goal == "tool_axis" else out, True)
-        if structure.goal == "tool_axis":  # the axis along the target's, not against it
-            add("target_along", out[5:], False)
+        for name, expr, equality in node_rows(X[N][:3 * n]) + end_rows(X[N][:3 * n]):
+            add(name, expr, equality)  # a tool goal's rows last
     if structure.torque:
         f += w_torque * ends * (T / N) * load(tau)
     nlp = {"x": ca.vertcat(*w), "p": P, "f": f, "g": ca.vertcat(*g)}
     stacked = {k: np.vstack(v) for k, v in rows.items()}
-    constraint_rows = {c.name: {place: stacked.pop(f"con_{place}_{c.name}")
-                                for place in ("node", "interval")
-                                if f"con_{place}_{c.name}" in stacked}
-                       for c in structure.constraints}
-    clearance_rows = {place: stacked.pop(f"clear_{place}") for place in ("node", "interval")
-                      if f"clear_{place}" in stacked}
+    constraint_rows: dict[str, dict[str, np.ndarray]] = {c.name: {}
+                                                         for c in structure.constraints}
+    for key in [k for k in stacked if ":" in k]:  # each constraint's, by place
+        name, place = key.split(":")
+        constraint_rows[name][place] = stacked.pop(key)
     return StageNLP(structure, nlp, eq, sc, x_index, u_index, stacked, n, nx, nu,
-                    p_index, constraint_rows, p_constraint, clearance_rows, p_obstacle)
+                    p_index, constraint_rows, p_constraint,
+                    constraint_rows.get("clearance", {}), p_constraint.get("clearance", {}))
 
 
 @dataclass
@@ -385,11 +353,11 @@ def numbers(stage: StageNLP, *, lower, upper, velocity, acceleration, effort,
             weights: tuple[float, float], effort_weight: np.ndarray | None = None,
             smoothing: np.ndarray | None = None,
             node_factors: dict[str, np.ndarray] | None = None,
-            target: tuple | None = None, obstacles: tuple = ()) -> StageNumbers:
+            ) -> StageNumbers:
     """The bounds and parameters of one problem in ``stage`` (those of the constraints
-    of :mod:`planner.constraints` and the clearance margins are filled in by
-    :func:`planner.collocation.nlp.constraints.fill_constraint_numbers` and
-    :func:`planner.collocation.nlp.clearance.fill_clearance_bounds`).
+    of :mod:`planner.constraints`, the tool goal's and the clearance's included, are
+    filled in by each constraint,
+    :func:`planner.collocation.nlp.constraints.fill_constraint_numbers`).
 
     Args:
         lower, upper, velocity, acceleration, effort: the limits in force, each (n,).
@@ -402,9 +370,6 @@ def numbers(stage: StageNLP, *, lower, upper, velocity, acceleration, effort,
         smoothing: (N,) weights of the smoothing term (trapezoidal, minimum time).
         node_factors: kind -> (N+1, n) fractions of each limit enforced at the nodes
             (default 1; see :class:`planner.collocation.bounds.PointFactors`).
-        target: (position (3,), axis (3,) or None) of a tool goal.
-        obstacles: [(kind, numbers)] of each obstacle, in the problem's order
-            (:func:`planner.geometry.obstacle_parameters`).
     """
     s, n, N = stage.scales, stage.n, stage.structure.N
     ones = np.ones((N + 1, n))
@@ -448,8 +413,6 @@ def numbers(stage: StageNLP, *, lower, upper, velocity, acceleration, effort,
         # variables): a tightened bound would cut off a start or goal on a limit
         fixed_part = xi[node, skip * n:(3 if fix else 2) * n]
         lbx[fixed_part], ubx[fixed_part] = -np.inf, np.inf
-    if "target_along" in r:
-        ubg[r["target_along"].ravel()] = np.inf
     if fixed:
         lbg[r["duration"].ravel()] = ubg[r["duration"].ravel()] = duration
     p = np.zeros(stage.nlp["p"].shape[0])
@@ -458,15 +421,6 @@ def numbers(stage: StageNLP, *, lower, upper, velocity, acceleration, effort,
     p[pi["inv_effort2"]] = 1.0 / effort**2 if effort_weight is None else effort_weight
     if smoothing is not None:
         p[pi["smoothing"]] = smoothing
-    if "target" in pi:
-        position, axis = target
-        p[pi["target"][:3]] = position
-        if axis is not None:
-            p[pi["target"][3:]] = axis_frame(axis)
-    seen = dict.fromkeys(stage.p_obstacle, 0)
-    for kind, values in obstacles:
-        p[stage.p_obstacle[kind][seen[kind]]] = values
-        seen[kind] += 1
     return StageNumbers(lbx, ubx, lbg, ubg, p)
 
 

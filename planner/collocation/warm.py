@@ -169,24 +169,18 @@ def point_families(lay: Layout) -> list[tuple[np.ndarray, np.ndarray | None]]:
     """The row index arrays of the point families of ``lay``'s rows: (node rows
     (N+1, m), midpoint rows (N, m) or None)."""
     out = [(lay.rows_node, lay.rows_mid if lay.midpoints else None)]
-    for by_place in getattr(lay, "constraint_rows", {}).values():
+    for by_place in getattr(lay, "constraint_rows", {}).values():  # the clearance's too
         if "node" in by_place:
             out.append((by_place["node"], by_place.get("mid")))
-    rows = getattr(lay, "clearance_rows", None) or {}
-    if "node" in rows:
-        out.append((rows["node"], rows.get("mid")))
     return out
 
 
 def interval_families(lay: Layout) -> list[np.ndarray]:
     """The row index arrays (N, m) of the interval families of ``lay``'s rows."""
     out = [lay.rows_interval, lay.rows_interior]
-    for by_place in getattr(lay, "constraint_rows", {}).values():
+    for by_place in getattr(lay, "constraint_rows", {}).values():  # the clearance's too
         if "interval" in by_place:
             out.append(by_place["interval"])
-    rows = getattr(lay, "clearance_rows", None) or {}
-    if "interval" in rows:
-        out.append(rows["interval"])
     return out
 
 

@@ -2,7 +2,9 @@
 consumes (see :mod:`planner.constraints.base`).
 
 Every module in this folder is imported here and registers its constraint when
-imported: adding a constraint is adding a file. Each constraint is also a kind of the
+imported: adding a constraint is adding a file. Besides the limits, two constraints
+that are not limits live here: the tool targets (:mod:`.targets`) and the clearance
+(:mod:`.clearance`). Each constraint is also a kind of the
 check between points (:mod:`planner.check`).
 """
 
@@ -21,9 +23,13 @@ from planner.constraints.base import (
     register_constraint,
 )
 
-importlib.import_module(f"{__name__}.joint_limits")  # the joint limits come first
+# the joint limits come first, then the two constraints that are not limits (the tool
+# targets, then the clearance: their rows come first in the collocation NLP)
+_FIRST = ("joint_limits", "targets", "clearance")
+for _module in _FIRST:
+    importlib.import_module(f"{__name__}.{_module}")
 for _module in sorted(m.name for m in pkgutil.iter_modules(__path__)):
-    if _module not in ("base", "joint_limits"):
+    if _module not in ("base", *_FIRST):
         importlib.import_module(f"{__name__}.{_module}")
 
 __all__ = ["Constraint", "active", "bound_fraction", "constraints", "inverse_bounds",

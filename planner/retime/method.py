@@ -36,7 +36,6 @@ from planner.constraints import active, joint_limit_constraints
 from planner.limits import Limits
 from planner.problem import Problem
 from planner.result import PlanResult, Status, exported_position_usage, verification_record
-from planner.retime.clearance import path_clearance_failure
 from planner.retime.coefficients import PathCoefficients, build_rows, compute_coefficients
 from planner.retime.diagnose import end_speed_failure, explain
 from planner.retime.path import JointPath, make_gridpoints
@@ -91,7 +90,7 @@ class RetimeSolve(MethodSolve):
         if limits is not None and limits is not problem.limits:
             problem = dataclasses.replace(problem, limits=limits)
             self.problem = problem
-        self.constraints = active(problem, joints=True)
+        self.constraints = active(problem, joints=True, every=True)
         self.factors.update({c.name: np.array([1.0 - ROUND_OFF]) for c in self.constraints
                              if c.bounds_path_speed})
         self.gridpoints: np.ndarray | None = None
@@ -109,10 +108,9 @@ class RetimeSolve(MethodSolve):
         """Gridpoints and coefficients; False (with :attr:`failure`) when the path
         cannot be timed whatever TOPPRA does."""
         self._started = time.perf_counter()
-        for c in self.constraints:  # what the path's geometry alone breaks
+        for c in self.constraints:  # what the path's geometry alone breaks (the range,
+            # the tilt, the clearance: planner.retime.clearance)
             self.failure = self.failure or c.path_failure(self.problem, self.path)
-        if not self.failure:
-            self.failure = path_clearance_failure(self.problem, self.path)
         if not self.failure:
             self.gridpoints = make_gridpoints(self.path, self.requested_gridpoints)
             self.coefficients = compute_coefficients(self.robot, self.path, self.gridpoints)

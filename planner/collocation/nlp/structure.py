@@ -45,9 +45,10 @@ class Structure:
             :data:`planner.collocation.nlp.clearance.KINDS` (empty: none); the obstacles'
             numbers are parameters, set per solve.
         clearance_between: whether the clearance bound between points is a constraint.
-        constraints: the constraints of :mod:`planner.constraints` the problem sets
-            (their rows: :mod:`planner.collocation.nlp.constraints`); their numbers are
-            parameters.
+        constraints: the constraints of :mod:`planner.constraints` the problem sets,
+            each laying out its own rows (:mod:`planner.collocation.nlp.constraints`):
+            the tool targets and the clearance, then the limits (the order of their
+            rows in the NLP); their numbers are parameters.
     """
 
     model: RobotModel
@@ -102,8 +103,15 @@ def structure_of(problem: Problem) -> Structure:
         interior=setting(problem, "interior_bounds"),
         obstacle_kinds=counts,
         clearance_between=bool(setting(problem, "clearance_between_points")),
-        constraints=active(problem),
+        constraints=transcribed(active(problem, every=True)),
     )
+
+
+def transcribed(constraints: tuple) -> tuple:
+    """``constraints`` in the order of their rows in the NLP: those that are not limits
+    (the tool targets, the clearance) first, then the limits, each in its order."""
+    return (tuple(c for c in constraints if not c.limit)
+            + tuple(c for c in constraints if c.limit))
 
 
 class Layout:
@@ -134,8 +142,14 @@ class Layout:
         row_duration: the row of the duration sum, or None.
         p_w, p_inv_effort2, p_weights, p_reg: parameter indices.
         p_target: list of (TOOL_PARAMS,) parameter indices (None for joint targets).
-        p_obstacle: by obstacle kind, (count, size) parameter indices of each obstacle's
-            numbers (:func:`planner.geometry.obstacle_parameters`).
+        constraint_rows, p_constraint: per constraint of ``Structure.constraints``, its
+            rows by place and its parameters, appended after the rows and parameters
+            above by its blocks (:meth:`planner.constraints.Constraint.blocks`).
+        clearance_rows: the clearance's rows ('node', 'mid', 'interval'; also its
+            ``constraint_rows``); p_obstacle: by obstacle kind, (count, size) parameter
+            indices of each obstacle's numbers
+            (:func:`planner.geometry.obstacle_parameters`), both laid out by the
+            clearance's blocks (:mod:`planner.constraints.clearance`).
     """
 
     def __init__(self, s: Structure, defects_per_interval: int, midpoints: bool,
@@ -204,15 +218,13 @@ class Layout:
             else:
                 self.p_target.append(par + np.arange(TOOL_PARAMS))
                 par += TOOL_PARAMS
-        self.p_obstacle: dict[str, np.ndarray] = {}
-        if s.obstacle_kinds:
-            from planner.geometry import OBSTACLE_PARAMETERS
-
-            for kind, count in s.obstacle_kinds:
-                size = OBSTACLE_PARAMETERS[kind]
-                self.p_obstacle[kind] = par + np.arange(count * size).reshape(count, size)
-                par += count * size
         self.np = par
+        # the constraints' own rows and parameters, appended by their blocks
+        # (planner.collocation.nlp.constraints)
+        self.constraint_rows: dict[str, dict[str, np.ndarray]] = {}
+        self.p_constraint: dict = {}
+        self.clearance_rows: dict[str, np.ndarray] = {}
+        self.p_obstacle: dict[str, np.ndarray] = {}
 
     def target_node(self, i: int) -> int:
         """Node index where target i (via points, then the goal) is reached."""

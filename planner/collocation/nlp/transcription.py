@@ -12,8 +12,10 @@ The NLP:
 - variables: phase durations T_p [s]; at every node and (Hermite–Simpson) midpoint,
   q / q_s, qd / qd_s, qdd / qdd_s (:mod:`planner.collocation.nlp.scaling`);
 - constraints: tau(q, qd, qdd) / tau_s at every collocation point (bounds: the effort
-  limits); the scheme's defects (zero); the tool targets; the sum of the phase
-  durations when there are several phases;
+  limits); the scheme's defects (zero); the sum of the phase durations when there are
+  several phases; and the rows of each constraint of ``Structure.constraints`` (the
+  tool targets, the clearance, the limits), each laid out by the constraint itself
+  (:meth:`planner.constraints.Constraint.blocks`, compiled where it says how);
 - objective: time_weight * sum_p T_p + torque_weight * sum over intervals of the
   scheme's quadrature of sum_i (tau_i / effort_i)^2, plus, for minimum time, an optional
   smoothing term (:func:`smoothing_weights`).
@@ -29,8 +31,7 @@ import numpy as np
 
 from planner import caches
 from planner.collocation.nlp.blocks import AssembledNLP, Block, assemble
-from planner.collocation.nlp.clearance import add_clearance_blocks
-from planner.collocation.nlp.compiled import compiled_clearance, compiled_kernel, library
+from planner.collocation.nlp.compiled import compiled_kernel, library
 from planner.collocation.nlp.constraints import add_constraint_blocks
 from planner.collocation.nlp.kernels import Kernels, build_kernels
 from planner.collocation.nlp.structure import Layout, Structure
@@ -113,35 +114,27 @@ def _build(s: Structure) -> BuiltNLP:
         blocks.append(Block("smooth", kernels.smooth, interval_vars, lay.p_reg[None, :], None))
     kernel_of = {"node": "point", "mid": "point", "interval": "interval",
                  "interior": "interior", "torque": "torque", "smooth": "smooth"}
-    for i, kind in enumerate(s.targets):
-        if kind == "joint":
-            continue
-        kernel_of[f"target{i}"] = kind
-        node = lay.target_node(i)
-        qvars = lay.node[node, :lay.n][:, None]
-        fun = kernels.tool if kind == "tool" else kernels.tool_axis
-        par = lay.p_target[i][: fun.size1_in(1)][:, None]
-        blocks.append(Block(f"target{i}", fun, qvars, par, lay.rows_target[i][:, None]))
-    clearance_blocks = add_clearance_blocks(lay, s, interval_vars, w,
-                                            between=s.clearance_between)
-    blocks += clearance_blocks
-    blocks += add_constraint_blocks(lay, s, interval_vars, w)
+    owned = add_constraint_blocks(lay, s, interval_vars, w)  # each constraint's own
+    for _, own in owned:
+        blocks += own
     if P > 1:
         blocks.append(Block("duration", _linear("plc_duration", P), lay.t[:, None],
                             np.zeros((0, 1), int), np.array([[lay.row_duration]])))
 
+    owner = {b.name: c for c, own in owned for b in own}
+    for name, c in owner.items():
+        kname = c.library_kernel(s, name)
+        if kname is not None:
+            kernel_of[name] = kname
     used = tuple(dict.fromkeys(kernel_of[b.name] for b in blocks if b.name in kernel_of))
     _, note = library(s.model, s.scheme, used)  # compiled at once, those used only
     replace = {}
     for b in blocks:
         kname = kernel_of.get(b.name)
-        fast = compiled_kernel(s.model, s.scheme, kname) if kname else None
-        if fast is not None:
-            replace[b.name] = fast
-    for b in clearance_blocks:  # named clear_{node,mid,interval}_{kind}
-        place, kind = b.name.split("_", 2)[1:]
-        fast = compiled_clearance(s.model, s.scheme, kind, "interval" if place == "interval"
-                                  else "point")
+        if b.name in owner:
+            fast = owner[b.name].compiled(s, b.name)
+        else:
+            fast = compiled_kernel(s.model, s.scheme, kname) if kname else None
         if fast is not None:
             replace[b.name] = fast
     nlp = assemble(blocks, lay.nx, lay.np, lay.ng, replace=replace)

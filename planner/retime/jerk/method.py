@@ -65,7 +65,7 @@ class JerkSolve(MethodSolve):
     def prepare(self) -> bool:
         """The path (its range and clearance certified first) and the timing's seed and
         NLP; False (with :attr:`failure`) when no timing can help."""
-        from planner.constraints.joint_limits import POSITION
+        from planner.constraints import active
         from planner.retime.jerk.timing import JerkTiming
         from planner.retime.path import build_path
 
@@ -74,11 +74,8 @@ class JerkSolve(MethodSolve):
                      for w in (p.start.positions, *p.path, p.goal.positions)]
         self.path, notes = build_path(waypoints, lim, self.robot.joint_names)
         self.notes += notes
-        self.failure = POSITION.path_failure(p, self.path)
-        if not self.failure and p.obstacles:
-            from planner.retime.clearance import path_clearance_failure
-
-            self.failure = path_clearance_failure(p, self.path)
+        for c in active(p, joints=True, every=True):  # what the geometry alone breaks:
+            self.failure = self.failure or c.path_failure(p, self.path)  # range, clearance
         if not self.failure:
             jerk = np.full(lim.n, np.inf) if lim.jerk is None else lim.jerk
             self.timing = JerkTiming(self.robot, self.path, lim.lower, lim.upper,
