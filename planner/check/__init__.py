@@ -23,7 +23,7 @@ Public surface:
   (the report's and the files' figure).
 - :data:`PER_INTERVAL`, :data:`TOLERANCE`, :data:`MARGIN`: the numbers.
 
-Adding a kind (obstacle clearance, jerk, effort rate, ...): write ONE new file in
+Adding a kind that only the check measures: write ONE new file in
 ``planner/check/kinds/`` (it is imported automatically) that subclasses
 :class:`~planner.check.kinds.base.LimitKind` and registers an instance::
 
@@ -49,6 +49,9 @@ items are not joints (``per_joint = False``) names them in ``items(ctx)`` (e.g.
 ``('link3/obstacle0', ...)``). Every record then carries the kind: the verification's
 ``worst_usage[name]``, the failure message, the notes. A method tightens the kinds it
 has bounds for (``Resolvable.tighten``), and must say what it does with the others.
+A limit that the methods enforce as well (the joint limits, the clearance, the jerk, the
+tool's speed, ...) is a constraint of :mod:`planner.constraints` instead, which is a kind
+too.
 """
 
 from planner.check.grid import DenseGrid, dense_grid
