@@ -90,3 +90,28 @@ def test_the_shipped_constraints_are_registered_and_apply_only_when_set():
         assert c.variable in ("q", "qd", "qdd", "tau")
         low, high = c.point_bounds(problem, np.full((3, problem.robot.n), 0.5))
         assert low.shape == high.shape == (3, problem.robot.n) and np.all(low < high)
+
+
+def test_the_clearance_and_the_tool_targets_are_constraints_that_lay_out_their_own_rows():
+    """Not limits (left out of ``active(problem)``), but in the list the methods ask
+    (``every=True``), and the NLP's rows in their historical order: the targets', the
+    duration sum's, the clearance's, then the limits'."""
+    from planner.collocation.nlp import build_nlp, structure_of
+    from planner.constraints.clearance import CLEARANCE
+    from planner.constraints.targets import TOOL_TARGETS
+
+    problem = planner.load_scenario(ROOT / "scenarios" / "cup_carry.yaml")
+    problem = dataclasses.replace(problem, collocation=dataclasses.replace(
+        problem.collocation, intervals=6))
+    assert CLEARANCE not in active(problem) and TOOL_TARGETS not in active(problem)
+    assert active(problem, every=True)[-2:] == (TOOL_TARGETS, CLEARANCE)
+    assert "clearance" in constraints(every=True) and "clearance" not in constraints()
+    s = structure_of(problem)
+    assert s.constraints[:2] == (TOOL_TARGETS, CLEARANCE) and len(s.constraints) > 2
+    lay = build_nlp(s).layout
+    assert lay.constraint_rows["clearance"] is lay.clearance_rows
+    targets = np.concatenate(lay.rows_target)
+    clear = np.concatenate([r.ravel() for r in lay.clearance_rows.values()])
+    limits = np.concatenate([r.ravel() for c in s.constraints[2:]
+                             for r in lay.constraint_rows[c.name].values()])
+    assert targets.max() < lay.row_duration < clear.min() <= clear.max() < limits.min()
