@@ -27,8 +27,8 @@ points), :meth:`Constraint.stage_rows` (its rows in the stage form of
 overrides them: the clearance (:mod:`planner.constraints.clearance`: a compiled kernel
 per obstacle kind, one copy per obstacle) and the tool targets
 (:mod:`planner.constraints.targets`: equalities at one node each). Those two are not
-limits (``limit = False``): :func:`active` lists them only with ``every=True``, and
-:func:`constraints` not at all.
+limits (``limit = False``): :func:`active` and :func:`constraints` list them only with
+``every=True``.
 
 Its guarantee between points is the check between points: the dense grid measures the
 usage everywhere, and a method tightens ``f`` where it is exceeded and solves again
