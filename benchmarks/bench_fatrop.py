@@ -68,6 +68,15 @@ SCHEMES = ("trapezoidal", "hermite_simpson")
 TOL = 1e-8
 
 
+def forget() -> None:
+    """Empty the planner's remembered solutions (``collocation.solutions``): the warm
+    solves below are of the built NLP from its guess, as before that memory existed
+    (``--rockit`` measures the remembered re-solve)."""
+    from planner import caches
+
+    caches.clear("collocation.solutions")
+
+
 # -- the stage-form NLP (planner.collocation.stage, the one copy of the formulation) ---
 
 def stage_nlp(problem, N: int, scheme: str) -> dict:
@@ -198,6 +207,7 @@ def ipopt_case(index: int, N: int = 100) -> dict:
     cold = time.perf_counter() - t0
     warm = []
     for _ in range(3):
+        forget()  # a warm solve of the built NLP, not a remembered solution
         w = planner.plan(problem)
         warm.append(w.solve_time)
     return {"name": name, "success": r.success, "status": r.status,
@@ -220,6 +230,7 @@ def aim_case(what: str, scheme: str, N: int = 100, reps: int = 5) -> dict:
         r = planner.plan(problem)
         walls, cpus = [], []
         for _ in range(reps):
+            forget()
             c0 = time.process_time()
             r = planner.plan(problem)
             cpus.append(time.process_time() - c0)  # the whole plan call
@@ -235,6 +246,7 @@ def aim_case(what: str, scheme: str, N: int = 100, reps: int = 5) -> dict:
         r = solve(problem)
         walls, cpus = [], []
         for _ in range(reps):
+            forget()
             c0, t0 = time.process_time(), time.perf_counter()
             r = solve(problem)
             walls.append(time.perf_counter() - t0)
@@ -344,6 +356,7 @@ def planner_case(name: str, solver: str, scheme: str, reps: int = 3) -> dict:
     cold, cold_cpu = time.perf_counter() - t0, time.process_time() - c0
     walls, cpus, its = [], [], []
     for _ in range(reps):
+        forget()
         c0, t0 = time.process_time(), time.perf_counter()
         w = solve(problem)
         walls.append(time.perf_counter() - t0)

@@ -35,6 +35,9 @@ PATH = [np.zeros(5), [0.4, -0.6, -0.05, 0.2, 0.3], [1.0, -0.3, -0.12, 0.6, 0.6],
 
 
 def timed(fn):
+    """``fn()`` and its wall time, with no remembered solution to start from (each call
+    solves; ``planner.collocation.solutions`` would serve a problem planned before)."""
+    planner.caches.clear("collocation.solutions")
     started = time.perf_counter()
     out = fn()
     return out, time.perf_counter() - started
