@@ -87,6 +87,8 @@ def main() -> None:
     free = dataclasses.replace(scenario, collocation=dataclasses.replace(
         scenario.collocation, intervals=50))
     ref, t_ref = timed(lambda: planner.plan(free))
+    # untimed: compiles the effort-rate rows' kernel (once per model, into the cache)
+    planner.plan(with_limits(scenario, 50, "hermite_simpson", rate=rate))
     res, t_rate = timed(lambda: planner.plan(with_limits(scenario, 50, "hermite_simpson",
                                                          rate=rate)))
     assert res.success, res.message

@@ -268,6 +268,8 @@ CORE_EXCEPTIONS = {
     # planner.model.load_model and planner.robot.load_robot, kept for older scripts
     "model.py": {"planner.io.model_file"},
     "robot.py": {"planner.io.model_file"},
+    # `python -m planner`: the command line's entry point, not part of the core
+    "__main__.py": {"planner.cli"},
 }
 
 

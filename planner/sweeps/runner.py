@@ -426,14 +426,29 @@ def _figure_imports() -> None:
 
 def _shutdown(pool: cf.Executor, kill: bool = False) -> None:
     """Stop a local pool; with ``kill``, end its workers now (Ctrl-C)."""
-    processes = list(getattr(pool, "_processes", {}) or {}) if kill else []
-    procs = [pool._processes[p] for p in processes] if processes else []
+    procs = _pool_processes(pool) if kill else []
+    # the pool's own thread reaps the workers too: until it is done, a worker reaped by
+    # it can still look alive here (multiprocessing.active_children()); shutdown()
+    # drops the pool's reference to it
+    manager = getattr(pool, "_executor_manager_thread", None) if kill else None
     pool.shutdown(wait=False, cancel_futures=True)
     for proc in procs:
         if proc.is_alive():
             proc.terminate()
     for proc in procs:
         proc.join(timeout=5)
+    if kill:
+        for proc in procs:  # one that ignored the request (a busy machine)
+            if proc.is_alive():
+                proc.kill()
+                proc.join(timeout=5)
+        if manager is not None:
+            manager.join(timeout=10)
+
+
+def _pool_processes(pool: cf.Executor) -> list:
+    """The worker processes of a local pool (none for another executor)."""
+    return list((getattr(pool, "_processes", None) or {}).values())
 
 
 def executor_size(executor: cf.Executor) -> int:
