@@ -179,7 +179,10 @@ class RetimeOptions:
 
 def _split_obstacles(robot: Robot, obstacles: tuple, margin: float) -> tuple[tuple, tuple]:
     """``obstacles`` as (those some link can come within ``margin`` of, the others);
-    more of the first than MAX_OBSTACLES is an InputError keyed ``obstacles``."""
+    more of the first than MAX_OBSTACLES is an InputError keyed ``obstacles``. When none
+    is within reach and the model has pairs of links to keep apart, the first stays with
+    the first group: the links are kept clear of each other through the obstacles'
+    clearance (its own rows hold whatever the motion)."""
     if not obstacles:
         return (), ()
     from planner.geometry.model_shapes import model_geometry  # the geometry sits above
@@ -193,7 +196,10 @@ def _split_obstacles(robot: Robot, obstacles: tuple, margin: float) -> tuple[tup
                          f"{MAX_OBSTACLES} are accepted (each adds rows at every point of "
                          f"the motion; {len(obstacles) - len(near)} more lie out of reach "
                          "and would be left out)", key="obstacles")
-    return near, tuple(ob for ob, c in zip(obstacles, can, strict=True) if not c)
+    far = tuple(ob for ob, c in zip(obstacles, can, strict=True) if not c)
+    if not near and far and geo.self_pairs:
+        return far[:1], far[1:]
+    return near, far
 
 
 @dataclass(frozen=True, eq=False)

@@ -140,6 +140,26 @@ def test_far_obstacles_change_nothing_in_the_plan(tmp_path, capsys):
                 assert coal_distance(capsule, far) > problem.clearance
 
 
+def test_with_every_obstacle_out_of_reach_the_links_are_still_kept_apart(tmp_path, capsys):
+    """Obstacles all beyond reach: one stays in, so that the self-collision pairs are
+    still planned and checked (the report's closest pairs name one), the rest are
+    counted as left out."""
+    path = scenario_file(tmp_path, START + GOAL + "collocation: {intervals: 16}\n"
+                         "obstacles:\n" + far_spheres(5))
+    status, out, err = run(["check", path], capsys)
+    assert status == 0, err
+    assert "1 obstacles kept" in out and "4 obstacles out of reach" in out
+    status, _, err = run(["plan", path, "--out", tmp_path / "out", "--no-animation", "-q"],
+                         capsys)
+    assert status == 0, err
+    meta = planner.read_trajectory_json(tmp_path / "out" / "trajectory.json")["meta"]
+    assert meta["obstacles_out_of_reach"] == 4 and len(meta["obstacles"]) == 1
+    pairs = [c["pair"] for c in meta["clearance"]["closest"] if c["obstacle"] == "self"]
+    assert pairs and meta["clearance"]["minimum"] > meta["clearance"]["margin"]
+    report = (tmp_path / "out" / "report.txt").read_text(encoding="utf-8")
+    assert "self: link" in report
+
+
 def test_more_obstacles_within_reach_than_the_cap_is_refused_before_any_work(tmp_path,
                                                                              capsys):
     count = MAX_OBSTACLES + 1

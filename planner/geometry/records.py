@@ -75,9 +75,7 @@ def obstacles_summary(problem) -> str:
         geo = model_geometry(problem.robot.model)
         reach = arm_reach(problem.robot.model, geo.shapes, geo.moving)
         parts.append(f"{len(far)} obstacles out of reach of every link (farther than "
-                     f"{reach:.3g} m + the margin from the base), left out"
-                     + ("" if near else "; with none left, the links are not checked "
-                        "against each other either"))
+                     f"{reach:.3g} m + the margin from the base), left out")
     return "; ".join(parts)
 
 
