@@ -19,7 +19,7 @@ from planner.problem import CollocationOptions, JointTarget, Problem
 from planner.robot import Robot
 
 
-def _kernels(model, folder):
+def _kernels(model):
     from planner.collocation.nlp.kernels import build_kernels
 
     ker = build_kernels(model, "trapezoidal")
@@ -42,7 +42,7 @@ def test_quick_libraries_first_then_the_optimised_ones(fresh, chula2, monkeypatc
     model = dataclasses.replace(chula2.model, name="quick-first")  # its own libraries
     path, note = compiled.library(model, "trapezoidal", ("point", "interval"))
     assert path is not None and path.name.endswith(".quick.so"), note
-    loaded, ker = _kernels(model, fresh)
+    loaded, ker = _kernels(model)
     rng = np.random.default_rng(4)
     for name, (fast, der) in loaded.items():
         f = getattr(ker, name)
