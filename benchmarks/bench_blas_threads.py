@@ -24,32 +24,15 @@ import sys
 import tempfile
 from pathlib import Path
 
+from bench_first_plan import PROBLEM
 from results import machine, write_section
 
 ROOT = Path(__file__).resolve().parents[1]
 
 CASE = r'''
 import json, sys, time, resource
-import numpy as np
-import planner
-from planner.limits import Limits
-from planner.problem import CollocationOptions, JointTarget, Problem
-arm = sys.argv[1]
-if arm == "reference":
-    problem = planner.load_scenario(sys.argv[2] + "/scenarios/reference.yaml")
-else:
-    if arm == "chain12":
-        sys.path.insert(0, sys.argv[2] + "/tests")
-        from random_chains import random_dh_table
-        from planner.dh import dh_model
-        robot = planner.Robot(dh_model("chain12", random_dh_table(3, "R" * 12)))
-    else:
-        robot = planner.load_robot(sys.argv[2] + f"/models/{arm}.yaml")
-    lim = Limits.from_model(robot.model)
-    mid = np.where(np.isfinite(lim.lower + lim.upper), 0.5 * (lim.lower + lim.upper), 0.0)
-    half = np.where(np.isfinite(lim.upper - lim.lower), 0.5 * (lim.upper - lim.lower), 3.0)
-    problem = Problem(robot, JointTarget(mid - 0.3 * half), JointTarget(mid + 0.3 * half),
-                      collocation=CollocationOptions(scheme="hermite_simpson", intervals=50))
+INTERVALS = 50
+''' + PROBLEM + r'''
 def cpu():
     r = resource.getrusage(resource.RUSAGE_SELF)
     return r.ru_utime + r.ru_stime
@@ -68,7 +51,7 @@ def run_case(arm: str, cache: Path, threads: int | None) -> dict:
     env.pop("OPENBLAS_NUM_THREADS", None)
     if threads is not None:
         env["OPENBLAS_NUM_THREADS"] = str(threads)
-    proc = subprocess.run([sys.executable, "-c", CASE, arm, str(ROOT)], capture_output=True,
+    proc = subprocess.run([sys.executable, "-c", CASE, arm, str(ROOT), ""], capture_output=True,
                           text=True, env=env, cwd=ROOT, timeout=3600)
     if proc.returncode != 0:
         raise RuntimeError(f"{arm}: {proc.stderr[-2000:]}")

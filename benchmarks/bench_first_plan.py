@@ -35,9 +35,9 @@ from results import machine, write_section
 
 ROOT = Path(__file__).resolve().parents[1]
 
-CASE = r'''
-import json, sys, time
-t0 = time.perf_counter()
+# The problem of one case (sys.argv: arm, tree, Panda wrapper), with INTERVALS set
+# before it; bench_blas_threads.py uses it too.
+PROBLEM = r'''
 import numpy as np
 import planner
 from planner.limits import Limits
@@ -59,7 +59,14 @@ else:
     mid = np.where(np.isfinite(lim.lower + lim.upper), 0.5 * (lim.lower + lim.upper), 0.0)
     half = np.where(np.isfinite(lim.upper - lim.lower), 0.5 * (lim.upper - lim.lower), 3.0)
     problem = Problem(robot, JointTarget(mid - 0.3 * half), JointTarget(mid + 0.3 * half),
-                      collocation=CollocationOptions(scheme="hermite_simpson", intervals=100))
+                      collocation=CollocationOptions(scheme="hermite_simpson", intervals=INTERVALS))
+'''
+
+CASE = r'''
+import json, sys, time
+t0 = time.perf_counter()
+INTERVALS = 100
+''' + PROBLEM + r'''
 t1 = time.perf_counter()
 result = planner.plan(problem)
 t2 = time.perf_counter()
