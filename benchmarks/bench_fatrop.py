@@ -34,7 +34,10 @@ Part 3 (``--planner``): the planner's own path, ``planner.collocation.solve`` wi
 Part 5 (``--rockit``): re-solves of the reference problem at N = 100 against rockit
 (multiple shooting) with FATROP (``ocp_rockit.py``), in one process: rockit's
 ``ocp.solve()`` again, the planner's ``planner.plan`` of the same problem again (from its
-remembered solution) and with that memory emptied (warm NLP, IPOPT from the guess).
+remembered solution) and with that memory emptied (warm NLP, IPOPT from the guess);
+then a nearby problem, the goal of the first joint moved by 0.01 rad: rockit from its
+solution and multipliers of the first problem (the goal is its OCP's parameter), the
+planner with ``warm_from`` the first plan's result, and the planner from the guess.
 
 Part 4 (``--jerk``): the same on the jerk reference problem
 (``scenarios/reference_jerk.yaml``, trapezoidal), whose jerk limit is interval rows of
@@ -48,6 +51,7 @@ Run ``python benchmarks/bench_fatrop.py`` (``--no-write`` to only print; ``--pla
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import statistics
@@ -414,6 +418,9 @@ def planner_report() -> str:
 
 # -- re-solves: the planner against rockit (multiple shooting) with FATROP ------------
 
+NEARBY_MOVE = 0.01  # [rad]: the nearby problem's goal of the first joint, moved
+
+
 def rockit_case(N: int = 100, reps: int = 5) -> dict:
     """One process, the reference problem at N = 100: rockit's OCP with FATROP
     (``ocp_rockit.py``) built and solved, then solved again (from its guess, and from
@@ -440,23 +447,34 @@ def rockit_case(N: int = 100, reps: int = 5) -> dict:
     opti = ocp._method.opti  # rockit's CasADi Opti: its variables and multipliers
     x_opt, lam_opt = opti.value(opti.x), opti.value(opti.lam_g)
     x_guess = opti.value(opti.x, opti.initial())
-    walls = {"rockit": [], "rockit_warm": [], "remembered": [], "warm_nlp": []}
+    goal = np.array(problem.goal.positions, float)
+    near_goal = goal + np.eye(len(goal))[0] * NEARBY_MOVE
+    nearby = dataclasses.replace(problem, goal=dataclasses.replace(
+        problem.goal, positions=tuple(near_goal)))
+    # (warm_nlp plans the problem into the emptied memory, which serves remembered)
+    walls = {"rockit": [], "rockit_warm": [], "warm_nlp": [], "remembered": [],
+             "rockit_nearby": [], "nearby": [], "nearby_cold": []}
     cpus = {k: [] for k in walls}
-    solve_times = {"remembered": [], "warm_nlp": []}
+    solve_times = {k: [] for k in walls if not k.startswith("rockit")}
     out = {}
     for _ in range(reps):
         for what in walls:
-            if what == "warm_nlp":
+            if what in ("warm_nlp", "nearby", "nearby_cold"):
                 caches.clear("collocation.solutions")
+            ocp.set_value(ocp.goal, near_goal if what == "rockit_nearby" else goal)
             c0, w0 = time.process_time(), time.perf_counter()
             if what.startswith("rockit"):
-                if what == "rockit_warm":  # from its own solution and multipliers
+                if what in ("rockit_warm", "rockit_nearby"):  # its solution and multipliers
                     opti.set_initial(opti.x, x_opt)
                     opti.set_initial(opti.lam_g, lam_opt)
                 else:  # from the straight-line guess, as the first solve
                     opti.set_initial(opti.x, x_guess)
                     opti.set_initial(opti.lam_g, 0 * lam_opt)
                 sol = ocp.solve()
+            elif what == "nearby":
+                r = planner.plan(nearby, warm_from=first)
+            elif what == "nearby_cold":
+                r = planner.plan(nearby)
             else:
                 r = planner.plan(problem)
             walls[what].append(time.perf_counter() - w0)
@@ -488,28 +506,42 @@ def rockit_report() -> str:
              "`benchmarks/ocp_rockit.py`) and the planner (`planner.plan`, "
              "Hermite–Simpson, its own tolerance, the check between points, the accuracy "
              "verification and the TOPPRA baseline included). Each was solved once, then "
-             "the four re-solves below ran 5 times each, alternating; min and median "
+             "the re-solves below ran 5 times each, alternating; min and median "
              "wall, min CPU of the call [s]. *Remembered*: `planner.plan` of the same "
              "problem again, started from its remembered solution; *warm NLP*: the "
              "same with that memory emptied first (NLP and IPOPT solver built, IPOPT "
-             "from the guess).", ""]
+             f"from the guess). *Nearby*: the goal of the first joint moved by "
+             f"{NEARBY_MOVE} rad, each solver from the first problem's end (rockit: its "
+             "solution and multipliers, the goal its OCP's parameter; the planner: "
+             "`planner.plan(nearby, warm_from=first)`, the memory emptied), and the "
+             "planner from the guess; their duration column compares with the "
+             "planner's cold plan of the nearby problem, their last column with "
+             "rockit's nearby solve.", ""]
     if "error" in r:
         return "\n".join(lines + [f"error: {r['error']}"]) + "\n"
     lines += ["| re-solve | success | iterations | duration [s] | vs 0.620196 | "
               "wall min / median [s] | CPU min [s] | IPOPT phase (`solve_time`) min [s] | "
-              "wall min / rockit's |",
+              "wall min / rockit's on the same problem |",
               "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
-    base = r["rockit"]["wall"]
+    base, near = r["rockit"]["wall"], r["rockit_nearby"]["wall"]
     names = {"rockit": "rockit + FATROP, `ocp.solve()` again",
              "rockit_warm": "rockit + FATROP from its solution and multipliers",
-             "remembered": "planner, remembered", "warm_nlp": "planner, warm NLP"}
+             "remembered": "planner, remembered", "warm_nlp": "planner, warm NLP",
+             "rockit_nearby": f"nearby (q1 goal +{NEARBY_MOVE} rad): rockit + FATROP from "
+                              "the first problem's solution and multipliers",
+             "nearby": "nearby: planner, `warm_from` the first plan",
+             "nearby_cold": "nearby: planner, warm NLP (from the guess)"}
     for what, label in names.items():
         x = r[what]
         st = f"{x['solve_time']:.3f}" if "solve_time" in x else "–"
+        vs = pct(x["duration"])
+        if "nearby" in what:  # against the nearby problem's own cold plan
+            cold = r["nearby_cold"]["duration"]
+            vs = f"{100 * (x['duration'] / cold - 1):+.4f} % of its cold plan's"
         lines.append(f"| {label} | {x['success']} | {x['iterations']} | "
-                     f"{x['duration']:.6f} | {pct(x['duration'])} | {x['wall']:.3f} / "
+                     f"{x['duration']:.6f} | {vs} | {x['wall']:.3f} / "
                      f"{x['wall_median']:.3f} | {x['cpu']:.3f} | {st} | "
-                     f"{x['wall'] / base:.2f} |")
+                     f"{x['wall'] / (near if 'nearby' in what else base):.2f} |")
     f = r["first"]
     load_end = ", ".join(f"{x:.2f}" for x in os.getloadavg())
     lines += ["", f"First solves in that process: the planner's first `plan` "

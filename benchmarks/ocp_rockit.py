@@ -22,7 +22,9 @@ import numpy as np
 
 def rockit_reference(problem, N: int = 100, tol: float = 1e-8):
     """Build the rockit OCP of ``problem`` (joint-space start and goal at rest) and
-    return ``(ocp, duration_expr, build_seconds)``; ``ocp.solve()`` solves it."""
+    return ``(ocp, duration_expr, build_seconds)``; ``ocp.solve()`` solves it. The goal
+    is the OCP's parameter ``ocp.goal`` (``ocp.set_value(ocp.goal, q)`` moves it without
+    a new structure detection)."""
     from rockit import MultipleShooting, Ocp
 
     t0 = time.perf_counter()
@@ -38,7 +40,10 @@ def rockit_reference(problem, N: int = 100, tol: float = 1e-8):
     ocp.set_der(T, 0)
     ocp.subject_to(ocp.at_t0(q) == q0)
     ocp.subject_to(ocp.at_t0(v) == 0)
-    ocp.subject_to(ocp.at_tf(q) == q1)
+    goal = ocp.parameter(n)
+    ocp.set_value(goal, q1)
+    ocp.goal = goal
+    ocp.subject_to(ocp.at_tf(q) == goal)
     ocp.subject_to(ocp.at_tf(v) == 0)
     ocp.subject_to(ca.DM(lim.lower) <= q)
     ocp.subject_to(q <= ca.DM(lim.upper))

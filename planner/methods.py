@@ -22,6 +22,7 @@ Within an entry, the variants and what each supports:
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -37,7 +38,8 @@ class Method:
 
     Args:
         name: the scenario's ``method`` word.
-        solve: ``(problem, *, progress) -> PlanResult``.
+        solve: ``(problem, *, progress, warm_from) -> PlanResult`` (``warm_from``: a
+            nearby problem's result's ``solver_end``, or None).
         supports: ``(problem, **keys) -> [(key, reason)]``, empty when it can plan all of
             it; ``keys`` may rename the keys a choice came from (a command-line flag).
     """
@@ -53,8 +55,9 @@ class Method:
         return self._supports(problem, **keys)
 
     def __call__(self, problem: Problem, *,
-                 progress: Callable[[dict], None] | None = None) -> PlanResult:
-        return self._solve(problem, progress=progress)
+                 progress: Callable[[dict], None] | None = None,
+                 warm_from: Any = None) -> PlanResult:
+        return self._solve(problem, progress=progress, warm_from=warm_from)
 
     def __repr__(self) -> str:
         return f"Method({self.name!r})"
@@ -116,11 +119,12 @@ def collocation_refusals(problem: Problem, **keys: str) -> list[Refusal]:
 
 
 def solve_collocation(problem: Problem, *,
-                      progress: Callable[[dict], None] | None = None) -> PlanResult:
+                      progress: Callable[[dict], None] | None = None,
+                      warm_from: Any = None) -> PlanResult:
     """:func:`planner.collocation.solve` (IPOPT, or FATROP on the stage form)."""
     from planner.collocation import solve
 
-    return solve(problem, progress=progress)
+    return solve(problem, progress=progress, warm_from=warm_from)
 
 
 # -- retiming -------------------------------------------------------------------------
@@ -163,16 +167,22 @@ def retime_refusals(problem: Problem, **keys: str) -> list[Refusal]:
 
 
 def solve_retime(problem: Problem, *,
-                 progress: Callable[[dict], None] | None = None) -> PlanResult:
+                 progress: Callable[[dict], None] | None = None,
+                 warm_from: Any = None) -> PlanResult:
     """TOPPRA (imported on the first retiming: it brings toppra and scipy.interpolate,
-    which ``import planner`` does not need), or the jerk-limited timing."""
+    which ``import planner`` does not need), or the jerk-limited timing; neither starts
+    from a nearby problem's solution (``warm_from`` is noted as not used)."""
     if problem.limits.has_rates:
         from planner.retime.jerk.method import JerkSolve
 
-        return JerkSolve(problem, progress=progress).run()
-    from planner import retime
+        result = JerkSolve(problem, progress=progress).run()
+    else:
+        from planner import retime
 
-    return retime.solve(problem, progress=progress)
+        result = retime.solve(problem, progress=progress)
+    if warm_from is not None:
+        result.notes.append("start: warm_from is not used by method retime")
+    return result
 
 
 METHODS: dict[str, Method] = {

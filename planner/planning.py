@@ -33,13 +33,18 @@ BASELINE_METHOD = "toppra_straight_line"
 
 
 def plan(problem: Problem | str | os.PathLike, *,
-         progress: Callable[[dict], None] | None = None) -> PlanResult:
+         progress: Callable[[dict], None] | None = None,
+         warm_from: PlanResult | None = None) -> PlanResult:
     """Solve ``problem`` with its method; for minimum-time collocation plans that
     succeed, add the TOPPRA baseline along the straight joint line.
 
     Args:
         problem: the validated problem, or the path of a scenario file to load.
         progress: called with a dict per solver iteration (see ``planner.progress``).
+        warm_from: the result of a nearby problem (a replanning loop's last plan): a
+            collocation plan with IPOPT and the same NLP structure starts from its
+            solution and multipliers (:mod:`planner.collocation.method`); the result is
+            checked and certified as any. Its notes say when it could not be used.
 
     Returns:
         The result; ``result.success`` says whether it is a solution.
@@ -52,13 +57,20 @@ def plan(problem: Problem | str | os.PathLike, *,
         from planner.io.scenario import load_scenario
 
         problem = load_scenario(problem)
-    result = _plan(problem, progress)
+    if warm_from is not None and not isinstance(warm_from, PlanResult):
+        raise TypeError(f"warm_from: expected a PlanResult, got {type(warm_from).__name__}")
+    end = None if warm_from is None else warm_from.solver_end
+    result = _plan(problem, progress, end)
+    if warm_from is not None and end is None:
+        result.notes.append("start: the result given as warm_from holds no solver end (a "
+                            "failed plan, another method or solver); solved from the guess")
     model_notes = [n for n in problem.robot.model.notes if n not in result.notes]
     result.notes = [*model_notes, *result.notes]  # what the model's reader could not honour
     return result
 
 
-def _plan(problem: Problem, progress: Callable[[dict], None] | None) -> PlanResult:
+def _plan(problem: Problem, progress: Callable[[dict], None] | None,
+          warm_from: Any = None) -> PlanResult:
     unreachable = reach_failure(problem)
     if unreachable:
         return PlanResult(success=False, status=Status.UNREACHABLE, message=unreachable,
@@ -76,7 +88,7 @@ def _plan(problem: Problem, progress: Callable[[dict], None] | None) -> PlanResu
                           problem=problem, method=problem.method)
     check_rows(problem)
     solve = select(problem)
-    result = solve(problem, progress=progress)
+    result = solve(problem, progress=progress, warm_from=warm_from)
     if not result.success and result.status == Status.SOLVER_FAILED:
         result = singular_retry(problem, solve, result, progress)
     if not result.success:

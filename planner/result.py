@@ -84,6 +84,10 @@ class PlanResult:
         solver_status: the solver's own status word ('Solve_Succeeded',
             'Infeasible_Problem_Detected', TOPPRA's return code, ...), '' when no solver
             ran.
+        solver_end: a successful IPOPT collocation plan's end (its final point and
+            multipliers on its final mesh), which ``planner.plan(..., warm_from=result)``
+            starts a nearby problem's solve from; None for the other methods and for
+            failures. Not written to any file.
     """
 
     success: bool
@@ -105,6 +109,7 @@ class PlanResult:
     notes: list[str] = field(default_factory=list)
     target_times: tuple[float, ...] = ()
     solver_status: str = ""
+    solver_end: Any = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         self.status = Status(self.status)  # a ValueError outside the closed set

@@ -28,6 +28,16 @@ and the check between points, the verification and the certificate run as always
 result is the cold solve's within IPOPT's tolerance; if that warm solve fails, the plan
 is solved from the guess as if nothing was remembered. Only plans without a given guess
 or mesh are remembered (not the ways around obstacles, nor FATROP's stage form).
+
+**Solving a nearby problem.** The same end (:class:`Remembered`) is the successful
+result's ``solver_end``. Given as ``warm_from`` (``planner.plan(problem,
+warm_from=previous)``: a replanning loop whose goal moved, another limit), a problem
+with the same NLP structure (the same arm, targets' kinds, constraints and mesh size)
+starts its first solve there: IPOPT from that point and its multipliers, on that mesh,
+with the limits enforced in full (the fractions the check tightened for the other
+problem are not carried). The check between points, the verification, the refinement
+and the certificate run as on any plan, and if that solve fails the problem is solved
+from the guess. An end of another structure is not used (a note says so).
 """
 
 from __future__ import annotations
@@ -98,6 +108,7 @@ class Remembered:
     """The end of a successful plan, to start the same problem's next solve from.
 
     Attributes:
+        structure: the NLP structure of the problem on its own mesh (the memory's key).
         mesh: the mesh the plan ended on (None: the problem's own uniform mesh);
             refinements: how many refinements led there.
         x, lam_x, lam_g: IPOPT's final point and multipliers on that mesh.
@@ -107,6 +118,7 @@ class Remembered:
             durations (the weights of the smoothing term) of that solve.
     """
 
+    structure: object
     mesh: Mesh | None
     refinements: int
     x: np.ndarray
@@ -141,6 +153,9 @@ class CollocationSolve(MethodSolve):
             obstacle whose rows do not all hold is taken into the NLP and the problem
             solved again from the guess, so a solution returned meets every obstacle's
             rows. The check between points checks every obstacle.
+        warm_from: the end of a nearby problem's plan (a result's ``solver_end``): the
+            first solve starts there when the structures match (see the module
+            docstring).
 
     Attributes:
         problem, limits: the problem and its effective limits.
@@ -158,7 +173,8 @@ class CollocationSolve(MethodSolve):
                  progress: Callable[[dict], None] | None = None,
                  mesh: Mesh | None = None, guess_phases: np.ndarray | None = None,
                  motion: Motion | None = None, near_start: bool = False,
-                 left_out: tuple[int, ...] = ()) -> None:
+                 left_out: tuple[int, ...] = (),
+                 warm_from: Remembered | None = None) -> None:
         validate(problem)
         super().__init__(problem, progress)
         self.left_out = tuple(sorted(left_out))
@@ -181,6 +197,8 @@ class CollocationSolve(MethodSolve):
         self.interval_error_position: np.ndarray | None = None
         self.last_check: Check | None = None
         self.remembered: Remembered | None = None  # where the first solve starts, if set
+        self.warm_from = warm_from  # a nearby problem's end, offered by the caller
+        self.neighbour = False  # self.remembered is that nearby problem's end
         # the previous mesh's end, whose multipliers start the first solve (refine())
         self.carried: warm.MeshEnd | None = None
         self.final: CollocationSolve = self  # the solve on the last mesh (after refine)
@@ -269,11 +287,15 @@ class CollocationSolve(MethodSolve):
         previous = self.attempts[-1] if self.attempts and not fresh else None
         if previous is None and self.remembered is not None and not fresh:
             memo = self.remembered  # the same problem's last solution, warm
-            self.factors = copy.deepcopy(memo.factors)
-            self._phase_guess = memo.phase_guess
-            start = Attempt("remembered", True, 0, memo.x, None, memo.lam_x, memo.lam_g,
+            if self.neighbour:  # another problem's: this one's limits in full, own weights
+                self._phase_guess = default_guess(self.problem).phase_durations
+            else:
+                self.factors = copy.deepcopy(memo.factors)
+                self._phase_guess = memo.phase_guess
+            x = np.asarray(memo.x, float)  # a nearby problem's: clipped into these bounds
+            start = Attempt("remembered", True, 0, x, None, memo.lam_x, memo.lam_g,
                             None, None, "", 0.0, memo.objective_scale)
-            att = self._solve(np.asarray(memo.x, float), start)
+            att = self._solve(x, start)
             self._record(att)
             return att
         if previous is None:
@@ -340,6 +362,8 @@ class CollocationSolve(MethodSolve):
         near = self.refinements or self.near_start
         if warm is not None:
             start = "refined" if warm.status == "carried" else "warm"
+            if self.neighbour:  # another problem's end: the refined mesh's barrier 1e-6
+                start = "refined"
         else:
             start = "near" if near else "cold"
         sol, stats, log, wall = run(built, start, args, self.progress, scale)
@@ -514,33 +538,60 @@ class CollocationSolve(MethodSolve):
         self.build()
         key = self.memory_key()
         memo = _SOLUTIONS.get(key)
+        neighbour = memo is None and self._usable(self.warm_from, key)
+        if neighbour:
+            memo = self.warm_from
         if memo is None:
             return self._remember(key, self.refine(self.run_once()))
         again = CollocationSolve(self.problem, progress=self.progress, mesh=memo.mesh)
         again.refinements = memo.refinements
         again.remembered = memo
+        again.neighbour = neighbour
         again.build_time = self.build_time
-        result = again.run_once()
+        result = again.refine(again.run_once()) if neighbour else again.run_once()
         if result.success:
-            result.notes.append("start: the last solution of this same problem, with its "
-                                "multipliers and tightened limits (solved again warm)")
-            return result
+            result.notes.append(
+                "start: the solution of the nearby problem given as warm_from, with its "
+                "multipliers (solved warm, this problem's limits in full)" if neighbour
+                else "start: the last solution of this same problem, with its "
+                     "multipliers and tightened limits (solved again warm)")
+            return again._remember(key, result)
         fresh = CollocationSolve(self.problem, progress=self.progress)
-        fresh.notes.append("start: the remembered solution of this problem did not solve "
-                           "again; solved from the guess")
+        fresh.notes.append(
+            "start: the nearby problem's solution (warm_from) did not lead to a solution; "
+            "solved from the guess" if neighbour else
+            "start: the remembered solution of this problem did not solve again; solved "
+            "from the guess")
         return fresh._remember(key, fresh.refine(fresh.run_once()))
+
+    def _usable(self, end: Remembered | None, key: tuple) -> bool:
+        """Whether ``end`` (a ``warm_from``) can start this problem: an IPOPT end of
+        the same NLP structure; a note says why not otherwise."""
+        if end is None:
+            return False
+        if not isinstance(end, Remembered):
+            raise TypeError("warm_from: expected a result's solver_end, got "
+                            f"{type(end).__name__}")
+        if end.structure != key[0]:
+            self.notes.append("start: the result given as warm_from is of another NLP "
+                              "structure (arm, targets, constraints or mesh size); solved "
+                              "from the guess")
+            return False
+        return True
 
     def _remember(self, key: tuple, result: PlanResult) -> PlanResult:
         """Keep the end of ``result`` (this solve's, after :meth:`refine`) under ``key``
-        when it succeeded; returns ``result``."""
+        when it succeeded, and give it to the result as its ``solver_end``; returns
+        ``result``."""
         end = self.final
         if result.success and end.attempts and end._phase_guess is not None:
             att = end.attempts[-1]
-            _SOLUTIONS.put(key, Remembered(
-                end.mesh, end.refinements, np.array(att.x, float).ravel(),
+            result.solver_end = Remembered(
+                key[0], end.mesh, end.refinements, np.array(att.x, float).ravel(),
                 np.array(att.lam_x, float).ravel(), np.array(att.lam_g, float).ravel(),
                 copy.deepcopy(end.factors), float(att.objective_scale),
-                np.asarray(end._phase_guess, float)))
+                np.asarray(end._phase_guess, float))
+            _SOLUTIONS.put(key, result.solver_end)
         return result
 
     # -- the steps of MethodSolve.run ------------------------------------------------
@@ -845,8 +896,11 @@ def slowed_start(sol: Solution, factors: PointFactors, limits: Limits,
 
 
 def solve(problem: Problem, *, guess: Trajectory | None = None,
-          progress: Callable[[dict], None] | None = None) -> PlanResult:
-    """Plan ``problem`` by direct collocation: ``CollocationSolve(...).run()``.
+          progress: Callable[[dict], None] | None = None,
+          warm_from: Remembered | None = None) -> PlanResult:
+    """Plan ``problem`` by direct collocation: ``CollocationSolve(...).run()``;
+    ``warm_from``: a nearby problem's result's ``solver_end`` to start from (IPOPT,
+    without obstacles: see the module docstring).
 
     Returns:
         The result; ``success`` is False (with a status and a message saying what failed)
@@ -858,8 +912,18 @@ def solve(problem: Problem, *, guess: Trajectory | None = None,
     if problem.obstacles and guess is None:  # by either solver
         from planner.collocation.avoidance import solve_avoiding
 
-        return solve_avoiding(problem, progress=progress)
-    return solve_class(problem)(problem, guess=guess, progress=progress).run()
+        result = solve_avoiding(problem, progress=progress)
+        if warm_from is not None:
+            result.notes.append("start: warm_from is not used with obstacles (the ways "
+                                "around them are searched anew)")
+        return result
+    cls = solve_class(problem)
+    if cls is not CollocationSolve:
+        result = cls(problem, guess=guess, progress=progress).run()
+        if warm_from is not None:
+            result.notes.append(f"start: warm_from is not used by {cls.solver_name}")
+        return result
+    return cls(problem, guess=guess, progress=progress, warm_from=warm_from).run()
 
 
 def solve_class(problem: Problem) -> type[CollocationSolve]:
