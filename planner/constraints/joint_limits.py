@@ -114,21 +114,22 @@ def interval_extremes(poly, center: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     if deg < 2:
         return value, frac
     dc = (c[:-1] * np.arange(deg, 0, -1)[:, None, None]).reshape(deg, -1)  # (deg, N n)
-    lead = dc[0]
     scale = np.max(np.abs(dc), axis=0)
-    full = np.abs(lead) > 1e-9 * scale  # of full degree: batched companion matrices
+    # the leading coefficient of each derivative: the first of full degree (relative
+    # 1e-9), else the first that is not negligible (1e-12); a zero derivative has none
+    full = np.abs(dc[0]) > 1e-9 * scale
+    first = np.where(full, 0, np.argmax(np.abs(dc) > 1e-12 * scale, axis=0))
+    first[scale == 0] = deg - 1
     cand = np.full((N * n, deg - 1), np.nan)
-    if np.any(full):
-        m = deg - 1
-        comp = np.zeros((int(full.sum()), m, m))
-        comp[:, 0, :] = -(dc[1:, full] / lead[full]).T
+    for f in range(deg - 1):  # the roots of each degree m: batched companion matrices
+        cols = np.flatnonzero(first == f)
+        if not cols.size:
+            continue
+        m = deg - 1 - f
+        comp = np.zeros((cols.size, m, m))
+        comp[:, 0, :] = -(dc[f + 1:, cols] / dc[f, cols]).T
         comp[:, np.arange(1, m), np.arange(m - 1)] = 1.0
-        cand[full] = np.linalg.eigvals(comp).real
-    for k in np.flatnonzero(~full & (scale > 0)):  # lower degree: one at a time
-        nz = np.flatnonzero(np.abs(dc[:, k]) > 1e-12 * scale[k])
-        if nz.size and nz[0] < deg - 1:
-            r = np.roots(dc[nz[0]:, k]).real
-            cand[k, :len(r)] = r
+        cand[cols, :m] = np.linalg.eigvals(comp).real
     # any point inside an interval is a fair sample: the real parts of the roots (even of
     # a nearly double, complex pair) are evaluated, never trusted
     cand = cand.reshape(N, n, -1)
