@@ -15,7 +15,7 @@ from planner.constraints.joint_limits import interval_extremes
 
 def reference(poly, center):
     c, h = poly.c, np.diff(poly.x)
-    deg, N, n = c.shape[0] - 1, c.shape[1], c.shape[2]
+    N, n = c.shape[1], c.shape[2]
     value, frac = c[-1].copy(), np.zeros((N, n))
     for i in range(N):
         for j in range(n):

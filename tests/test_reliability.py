@@ -240,6 +240,50 @@ def test_a_start_exactly_at_the_margin_plans(tmp_path, capsys):
     assert any("the start lies at the margin" in n for n in traj["meta"]["notes"])
 
 
+def test_a_path_retimed_from_a_start_exactly_at_the_margin_is_accepted(tmp_path, capsys):
+    """The retiming certifies its path by the exact distances, as the check between points
+    does: the box's smoothed distance (4.66 mm) would refuse the start."""
+    body = LIFT.replace("collocation: {intervals: 30}\n", "method: retime\npath:\n"
+                        "  - [0, 0, -0.25, 0, 0]\n  - [0.3, 0, -0.2, 0, 0]\n"
+                        "  - [0, 0, 0, 0, 0]\n")
+    path = scenario_file(tmp_path, body)
+    problem = planner.load_scenario(path)
+    model = problem.robot.model
+    shapes = [s for s in model_link_shapes(model) if s.link > 0]
+    status, _, err = run(["check", path], capsys)
+    assert status == 0, err
+    status, out, err = run(["plan", path, "--out", tmp_path / "out", "--no-animation",
+                            "--rate", "1000"], capsys)
+    assert status == 0, err
+    traj = planner.read_trajectory_json(tmp_path / "out" / "trajectory.json")
+    lowest = min(coal_distance(c, problem.obstacles[0]) for q in traj["positions"]
+                 for c, _ in link_capsules(model, shapes, q))
+    assert lowest >= 0.005 - 1e-9, lowest
+    # the report and the file give the exact distance at the start: at the margin
+    assert re.search(r"obstacle 'part': link \S+ \S+, 5\.00 mm at 0 s", out), out
+    assert traj["meta"]["clearance"]["minimum"] == pytest.approx(0.005, abs=1e-12)
+
+
+def test_a_clearance_just_below_the_margin_never_reads_as_the_margin(monkeypatch):
+    from planner.constraints.clearance import CLEARANCE
+    from planner.geometry import motion
+    from planner.geometry.summary import ClosestApproach
+
+    below = ClosestApproach("obstacle 'part'", "link 5 a vs obstacle 'part'", 0.0049996,
+                            0.1, 3)
+    above = ClosestApproach("self", "link 1 a vs link 3 d", 0.0050004, 0.2, 4)
+    summary = motion.MotionClearance(0.005, np.zeros(1), np.zeros(1), [below, above])
+    monkeypatch.setattr(motion, "motion_clearance", lambda problem, trajectory: summary)
+
+    class Result:
+        problem = None
+        trajectory = None
+
+    lines = CLEARANCE.report_lines(Result())
+    assert "  obstacle 'part': link 5 a, 4.9996 mm at 0.1 s" in lines, lines
+    assert "  self: link 1 a vs link 3 d, 5.00 mm at 0.2 s" in lines, lines
+
+
 def test_a_start_inside_the_margin_is_refused_with_numbers_that_differ(tmp_path, capsys):
     path = scenario_file(tmp_path, LIFT.replace("0.055]", "0.05501]"))
     status, _, err = run(["check", path], capsys)

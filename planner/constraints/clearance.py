@@ -186,11 +186,17 @@ class ClearanceLimit(Constraint):
         summary = motion_clearance(result.problem, result.trajectory)
         if summary is None:
             return ["", "clearance:", *left_out] if far else []
+        from planner.io.scenario import distinct_figures
+
         out = ["", f"clearance (margin {summary.margin:g} m, smallest over the motion):"]
+        margin_mm = summary.margin * 1000
         for a in summary.approaches:
             link = a.pair.split(" vs ")[0] if a.obstacle != "self" else a.pair
-            out.append(f"  {a.obstacle}: {link}, {a.clearance * 1000:.2f} mm at "
-                       f"{a.time:.4g} s")
+            mm = f"{a.clearance * 1000:.2f}"
+            if mm == f"{margin_mm:.2f}" and a.clearance < summary.margin:
+                # below the margin (within the check's tolerance): never read as at it
+                mm = distinct_figures(a.clearance * 1000, margin_mm)[0]
+            out.append(f"  {a.obstacle}: {link}, {mm} mm at {a.time:.4g} s")
         return out + left_out
 
 

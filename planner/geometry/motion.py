@@ -42,8 +42,10 @@ class MotionClearance:
 def motion_clearance(problem, trajectory, per_interval: int = PER_INTERVAL
                      ) -> MotionClearance | None:
     """The clearance of ``trajectory`` for ``problem`` (None: no obstacles), sampled
-    ``per_interval + 1`` times per interval."""
-    clear = problem_clearances(problem)
+    ``per_interval + 1`` times per interval, by the exact distances (as the check between
+    points measures them; the smoothed ones of the NLP read up to the smoothing gap
+    lower, so that a point exactly at the margin would seem inside it)."""
+    clear = problem_clearances(problem, exact=True)
     if clear is None or clear.size == 0 or trajectory is None:
         return None
     t = trajectory.dense_times(per_interval)

@@ -13,6 +13,12 @@ bound of :mod:`planner.collocation.nlp.clearance`). A step whose bound is below 
 margin is halved, up to :data:`MAX_HALVINGS` times; a path is accepted only if every
 step is certified. The timed trajectory is then checked again on the dense grid of the
 check between points, 41 samples per TOPPRA interval.
+
+The distances are the exact ones (what the check between points measures), not the
+smoothed ones the collocation's NLP uses: a path from a point exactly at the margin
+(accepted as a start, goal or via point) is then accepted as well. The bound holds for
+them as it does for the smoothed ones: an exact distance moves no faster than the
+link's points do.
 """
 
 from __future__ import annotations
@@ -31,7 +37,7 @@ TOLERANCE = 1e-4  # [m]: the certified bound may fall this far below the margin
 def path_clearance_failure(problem, path) -> str:
     """A sentence saying where ``path`` (a :class:`~planner.retime.path.JointPath`) comes
     closer to an obstacle than the margin, or cannot be certified not to, or ''."""
-    clear = problem_clearances(problem)
+    clear = problem_clearances(problem, exact=True)
     if clear is None or clear.size == 0:
         return ""
     knots = np.asarray(path.knots, float)
