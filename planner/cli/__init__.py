@@ -22,6 +22,7 @@ import traceback
 
 from planner import __version__, interrupts
 from planner.errors import InputError, NoSolutionError, PlannerError
+from planner.quick_exit import skip_collection_at_exit
 
 EXIT_OK = 0
 EXIT_INPUT = 2
@@ -154,6 +155,7 @@ def build_parser(argv: list[str] | None = None, *, every: bool = True) -> argpar
 
 
 def main(argv: list[str] | None = None) -> int:
+    skip_collection_at_exit()  # the process's exit leaves its objects to the system
     with interrupts.catching() as received:
         return _main(argv, received)
 

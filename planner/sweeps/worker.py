@@ -208,7 +208,12 @@ def ignore_interrupts() -> None:
     the workers itself), so a worker does not print a traceback of its own."""
     import signal
 
+    from planner.quick_exit import skip_collection_at_exit
+
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # the pool's shutdown waits for its workers to exit: an exit without the
+    # collector's pass over everything the cases built
+    skip_collection_at_exit()
     # import once, before the first case, what every case needs: the planner, scipy's
     # parts (the trajectory's interpolant, the verification) and toppra (the baseline)
     import planner.planning  # noqa: F401
