@@ -33,13 +33,16 @@ BASELINE_METHOD = "toppra_straight_line"
 
 
 def plan(problem: Problem | str | os.PathLike, *,
-         progress: Callable[[dict], None] | None = None) -> PlanResult:
+         progress: Callable[[dict], None] | None = None,
+         baseline: bool = True) -> PlanResult:
     """Solve ``problem`` with its method; for minimum-time collocation plans that
     succeed, add the TOPPRA baseline along the straight joint line.
 
     Args:
         problem: the validated problem, or the path of a scenario file to load.
         progress: called with a dict per solver iteration (see ``planner.progress``).
+        baseline: compute the baseline (False: ``result.baseline`` stays None, for a
+            caller that does not use it; the plan itself is the same).
 
     Returns:
         The result; ``result.success`` says whether it is a solution.
@@ -52,13 +55,14 @@ def plan(problem: Problem | str | os.PathLike, *,
         from planner.io.scenario import load_scenario
 
         problem = load_scenario(problem)
-    result = _plan(problem, progress)
+    result = _plan(problem, progress, baseline)
     model_notes = [n for n in problem.robot.model.notes if n not in result.notes]
     result.notes = [*model_notes, *result.notes]  # what the model's reader could not honour
     return result
 
 
-def _plan(problem: Problem, progress: Callable[[dict], None] | None) -> PlanResult:
+def _plan(problem: Problem, progress: Callable[[dict], None] | None,
+          baseline: bool = True) -> PlanResult:
     unreachable = reach_failure(problem)
     if unreachable:
         return PlanResult(success=False, status=Status.UNREACHABLE, message=unreachable,
@@ -84,7 +88,7 @@ def _plan(problem: Problem, progress: Callable[[dict], None] | None) -> PlanResu
         if hint and "gravity" not in result.message:
             result.message = f"{result.message.rstrip('.')}; {hint}"
         return result
-    if problem.method == "collocation" and problem.objective.kind == "minimum_time":
+    if baseline and problem.method == "collocation" and problem.objective.kind == "minimum_time":
         started = time.perf_counter()
         result.baseline = compute_baseline(result)
         result.baseline["time"] = time.perf_counter() - started  # wall time [s]

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from planner import caches
 from planner.limits import Limits
 from planner.planning import compute_baseline, gravity_hint, plan, reach_failure, reach_radius
 from planner.problem import JointTarget, Problem, ToolTarget
@@ -51,6 +52,18 @@ def test_plan_loads_a_scenario_path_and_retimes():
     result = plan(ROOT / "scenarios" / "retime.yaml")
     assert result.success and result.method == "retime" and result.baseline is None
     assert result.trajectory.duration > 0
+
+
+def test_a_plan_without_its_baseline_is_the_same_plan():
+    problem = ROOT / "scenarios" / "reference.yaml"
+    caches.clear("collocation.solutions")  # each plan solves from its guess
+    bare = plan(problem, baseline=False)
+    caches.clear("collocation.solutions")
+    full = plan(problem)
+    assert bare.success and bare.baseline is None
+    assert full.baseline["duration"] > 0  # the default computes it
+    assert bare.trajectory.duration == full.trajectory.duration
+    assert np.array_equal(bare.trajectory.q_poly.c, full.trajectory.q_poly.c)
 
 
 def _blend_result(robot, start_velocity=None) -> PlanResult:

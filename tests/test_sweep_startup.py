@@ -84,10 +84,40 @@ def test_a_worker_imports_what_every_case_needs_at_its_start():
     code = ("import sys\n"
             "from planner.sweeps.worker import ignore_interrupts, warm_up\n"
             "ignore_interrupts()\n"
-            "assert {'planner.planning', 'scipy.interpolate', 'scipy.integrate', 'toppra'}"
+            "assert {'planner.planning', 'scipy.interpolate', 'scipy.integrate'}"
             " <= set(sys.modules)\n"
             "import os; assert warm_up() == os.getpid()\n")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           cwd=ROOT, timeout=300)
     assert proc.returncode == 0, proc.stderr
     assert warm_up() > 0
+
+
+def test_a_case_whose_files_are_not_kept_computes_no_baseline(tmp_path):
+    """The table has no baseline column: a worker plans the case without the TOPPRA
+    baseline (toppra is never imported); a kept case's trajectory.json has it."""
+    write_base(tmp_path)
+    code = ("import json, sys\n"
+            "from pathlib import Path\n"
+            "from planner.sweeps import read_sweep\n"
+            "from planner.sweeps.spec import plain\n"
+            "from planner.sweeps.worker import CaseTask, ignore_interrupts, run_case\n"
+            "ignore_interrupts()\n"
+            f"sw = read_sweep({str(write_sweep(tmp_path, {'limits.velocity_scale': [1.0]}))!r})\n"
+            "case = sw.case(0)\n"
+            "def task(keep):\n"
+            "    return CaseTask(index=0, data=plain(case.data), scenario=str(sw.scenario),\n"
+            "                    model_ref=str(case.data['robot']),\n"
+            "                    model_text=Path(case.data['robot']).read_bytes(), keep=keep)\n"
+            "row = run_case(task(False)).row\n"
+            "assert row['success'], row\n"
+            "assert 'toppra' not in sys.modules\n"
+            "from planner import caches\n"
+            "caches.clear('collocation.solutions')  # solved from its guess again\n"
+            "kept = run_case(task(True))\n"
+            "meta = json.loads(kept.files['trajectory.json'])['meta']\n"
+            "assert meta['baseline']['duration'] > 0 and 'toppra' in sys.modules\n"
+            "assert kept.row['duration'] == row['duration']\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          cwd=ROOT, timeout=300)
+    assert proc.returncode == 0, proc.stderr

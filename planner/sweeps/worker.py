@@ -153,7 +153,9 @@ def _plan(task: CaseTask) -> tuple[dict[str, Any], dict[str, bytes] | None]:
     data = dict(task.data)
     data["robot"] = model_file(task.scenario, task.model_ref, task.model_text)
     problem = validate_scenario(data, Path(task.scenario))
-    result = plan(problem)
+    # the table has no column of the TOPPRA baseline: it is computed only for the
+    # trajectory files, whose meta holds it
+    result = plan(problem, baseline=task.keep)
     files = None
     if task.keep and result.success:
         files = _trajectory_files(result)
@@ -214,13 +216,13 @@ def ignore_interrupts() -> None:
     # the pool's shutdown waits for its workers to exit: an exit without the
     # collector's pass over everything the cases built
     skip_collection_at_exit()
-    # import once, before the first case, what every case needs: the planner, scipy's
-    # parts (the trajectory's interpolant, the verification) and toppra (the baseline)
+    # import once, before the first case, what every case needs: the planner and
+    # scipy's parts (the trajectory's interpolant, the verification); toppra comes
+    # with the first case that retimes or keeps its files (the baseline)
     import planner.planning  # noqa: F401
     from planner._scipy import import_scipy
 
     import_scipy()
-    import planner.retime  # noqa: F401
 
 
 def warm_up() -> int:
