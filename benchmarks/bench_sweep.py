@@ -3,14 +3,18 @@ by ``planner sweep --workers 1``, ``--workers 2``, and through a local Dask clus
 two worker processes (``planner sweep --scheduler``), in one run.
 
 The cases: the reference problem (Hermite-Simpson, 50 intervals, as shipped) for 3 goals
-x 4 velocity scales = 12 cases. A separate process does what a user's loop would do:
+x 4 velocity scales = 12 cases (``--cases 48``: 4 goals x 12 velocity scales, the sweeps
+only, written to a section of its own). A separate process does what a user's loop would do:
 ``planner plan CASE.yaml --out DIR --quiet --no-animation`` for a scenario file written
 per case (import, validation, NLP build, solve, files). Each sweep is a fresh
 ``planner sweep`` command (import, validation of every case, worker start-up and the
 table included); the Dask cluster is started before its run and its start-up is
-reported apart. The durations of every variant are checked against those of the
-separate processes. Run ``python benchmarks/bench_sweep.py`` (``--no-write`` to only
-print); it replaces its own section of ``benchmarks/RESULTS.md``.
+reported apart. ``--workers 1`` and ``--workers 2`` run ``--reps`` times each (default 3),
+interleaved, so that a change of the machine's load hits both alike; the table gives the
+fastest of each, the scaling line also the median of the ratios of each pair. The
+durations of every variant are checked against those of the separate processes (with
+``--cases 48``, against ``--workers 1``'s). Run ``python benchmarks/bench_sweep.py``
+(``--no-write`` to only print); it replaces its own section of ``benchmarks/RESULTS.md``.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ import csv
 import json
 import os
 import resource
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -34,9 +39,12 @@ PLANNER = [sys.executable, "-m", "planner.cli"]
 GOALS = ([1.5, -1.0, -0.15, 1.0, 0.5], [1.0, -0.5, -0.10, 0.5, 0.2],
          [-1.2, 0.8, -0.20, -0.6, 1.0])
 SCALES = (1.0, 0.9, 0.8, 0.7)
+# the larger grid (--cases 48)
+GOALS_48 = (*GOALS, [0.8, 0.6, -0.05, -1.0, -0.5])
+SCALES_48 = (1.0, 0.95, 0.9, 0.85, 0.8, 0.75, 0.7, 0.65, 0.6, 0.55, 0.5, 0.45)
 
 
-def write_files(folder: Path) -> tuple[Path, list[Path]]:
+def write_files(folder: Path, goals=GOALS, scales=SCALES) -> tuple[Path, list[Path]]:
     """The sweep file and, for the separate processes, one scenario file per case."""
     yaml = YAML(typ="safe")
     yaml.default_flow_style = None
@@ -44,12 +52,12 @@ def write_files(folder: Path) -> tuple[Path, list[Path]]:
     base["robot"] = str(ROOT / "models" / "chula2.yaml")
     with open(folder / "base.yaml", "w") as f:
         yaml.dump(base, f)
-    sweep = {"scenario": "base.yaml", "vary": {"goal.positions": [list(g) for g in GOALS],
-                                               "limits.velocity_scale": list(SCALES)}}
+    sweep = {"scenario": "base.yaml", "vary": {"goal.positions": [list(g) for g in goals],
+                                               "limits.velocity_scale": list(scales)}}
     with open(folder / "bench.yaml", "w") as f:
         yaml.dump(sweep, f)
     files = []
-    for i, (goal, scale) in enumerate((g, s) for g in GOALS for s in SCALES):
+    for i, (goal, scale) in enumerate((g, s) for g in goals for s in scales):
         case = json.loads(json.dumps(base))
         case["goal"] = {"positions": list(goal)}
         case["limits"] = dict(case.get("limits", {}), velocity_scale=scale)
@@ -98,10 +106,74 @@ def run_sweep(sweep: Path, out: Path, *extra: str) -> tuple[float, list[float | 
     return wall, [float(r["duration"]) if r["duration"] else None for r in rows]
 
 
+def scaling(sweep: Path, folder: Path, reps: int) -> dict[str, list[tuple]]:
+    """``--workers 1`` and ``--workers 2``, ``reps`` times each, interleaved: per variant
+    a list of (wall [s], durations, CPU [s])."""
+    runs: dict[str, list[tuple]] = {"w1": [], "w2": []}
+    for rep in range(reps):
+        for name in runs:
+            wall, durations = run_sweep(sweep, folder / f"{name}_{rep}", "--workers",
+                                        name[1:])
+            runs[name].append((wall, durations, CPU[f"{name}_{rep}"]))
+    return runs
+
+
+def scaling_line(runs: dict[str, list[tuple]]) -> str:
+    w1, w2 = ([r[0] for r in runs[k]] for k in ("w1", "w2"))
+    pairs = [a / b for a, b in zip(w1, w2, strict=True)]
+    cpu1, cpu2 = (min(r[2] for r in runs[k]) for k in ("w1", "w2"))
+    return (f"Scaling: `--workers 2` gives {min(w1) / min(w2):.2f}x the throughput of "
+            f"`--workers 1` (fastest of {len(w1)} runs each; the median of the ratios of "
+            f"the interleaved pairs {statistics.median(pairs):.2f}, in order: "
+            + ", ".join(f"{x:.2f}" for x in pairs) + "; aim at least 1.6x on an idle "
+            "machine). Walls [s]: `--workers 1` " + ", ".join(f"{x:.1f}" for x in w1)
+            + "; `--workers 2` " + ", ".join(f"{x:.1f}" for x in w2)
+            + f". CPU time of the processes, least [s]: `--workers 1` {cpu1:.1f}, "
+            f"`--workers 2` {cpu2:.1f}.")
+
+
+def main_48(reps: int, write: bool) -> None:
+    header = machine(("casadi",))
+    with tempfile.TemporaryDirectory(prefix="bench-sweep-") as tmp:
+        folder = Path(tmp)
+        sweep, files = write_files(folder, GOALS_48, SCALES_48)
+        runs = scaling(sweep, folder, reps)
+    reference = runs["w1"][0][1]
+    diffs = [abs(a - b) / b for _, durations, _ in runs["w1"] + runs["w2"]
+             for a, b in zip(durations, reference, strict=True)
+             if a is not None and b is not None]
+    lines = ["## Sweeps: 48 cases, one worker against two (`benchmarks/bench_sweep.py "
+             "--cases 48`)", "", header, "",
+             f"{len(files)} cases (the reference problem, Hermite-Simpson N = 50, 4 goals x "
+             "12 velocity scales); wall time of each command from its start to its end.", "",
+             scaling_line(runs), "",
+             f"Largest relative difference of a case's duration between the runs: "
+             f"{max(diffs):.1e}. Load average at the end: "
+             f"{', '.join(f'{x:.2f}' for x in os.getloadavg())}."]
+    if os.getloadavg()[0] > (os.cpu_count() or 1):
+        lines += ["", LOADED]
+    text = "\n".join(lines)
+    print(text)
+    if write:
+        write_section("bench_sweep_48", text)
+
+
+LOADED = ("The load average was above the number of cores: a second worker found no idle "
+          "core, so this run cannot show how a sweep scales with workers; it adds a second "
+          "worker's start-up (import, NLP build) instead.")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--no-write", action="store_true", help="print only")
+    parser.add_argument("--reps", type=int, default=3,
+                        help="runs of --workers 1 and of --workers 2, interleaved")
+    parser.add_argument("--cases", type=int, choices=(12, 48), default=12,
+                        help="48: the larger grid, the two sweeps only")
     args = parser.parse_args()
+    if args.cases == 48:
+        main_48(args.reps, not args.no_write)
+        return
     header = machine(("casadi", "dask", "distributed"))
     with tempfile.TemporaryDirectory(prefix="bench-sweep-") as tmp:
         folder = Path(tmp)
@@ -109,10 +181,11 @@ def main() -> None:
         n = len(files)
         results = {}
         results["separate `planner plan` processes"] = separate(files, folder)
-        results["`planner sweep --workers 1`"] = run_sweep(sweep, folder / "w1",
-                                                            "--workers", "1")
-        results["`planner sweep --workers 2`"] = run_sweep(sweep, folder / "w2",
-                                                            "--workers", "2")
+        runs = scaling(sweep, folder, args.reps)
+        for name, key in (("`planner sweep --workers 1`", "w1"),
+                          ("`planner sweep --workers 2`", "w2")):
+            wall, durations, _ = min(runs[key], key=lambda r: r[0])
+            results[name] = (wall, durations)
         from distributed import LocalCluster
 
         t0 = time.perf_counter()
@@ -142,18 +215,12 @@ def main() -> None:
             diff += f" ({missing} cases differ in success)"
         lines.append(f"| {name} | {wall:.1f} | {n / wall:.2f} | "
                      f"{reference_wall / wall:.2f}x | {diff} |")
-    w1 = results["`planner sweep --workers 1`"][0]
-    w2 = results["`planner sweep --workers 2`"][0]
-    lines += ["", f"Scaling: `--workers 2` gives {w1 / w2:.2f}x the throughput of "
-              "`--workers 1` (aim at least 1.6x on an idle machine). CPU time of the "
-              f"processes [s]: separate {CPU['separate']:.1f}, `--workers 1` {CPU['w1']:.1f}, "
-              f"`--workers 2` {CPU['w2']:.1f}.",
+    lines += ["", scaling_line(runs) + f" CPU time of the separate processes "
+              f"{CPU['separate']:.1f} s.",
               "", f"Dask cluster start-up (not in its row): {startup:.1f} s. Load average "
               f"at the end: {', '.join(f'{x:.2f}' for x in os.getloadavg())}."]
     if os.getloadavg()[0] > (os.cpu_count() or 1):
-        lines += ["", "The load average was above the number of cores: a second worker "
-                  "found no idle core, so this run cannot show how a sweep scales with "
-                  "workers; it adds a second worker's start-up (import, NLP build) instead."]
+        lines += ["", LOADED]
     text = "\n".join(lines)
     print(text)
     if not args.no_write:
