@@ -3,10 +3,11 @@
 When Python exits it clears every module and runs its cyclic garbage collector over
 what is left, destroying object by object the CasADi functions, built NLPs and IPOPT
 solvers a plan made and the modules of numpy, scipy and CasADi: after a plan of the
-reference problem, 0.3 to 0.5 s of CPU in a command whose plan takes about as long,
-all of it after the files are written. :func:`skip_collection_at_exit` has the exit
-freeze the collector's objects first (:func:`gc.freeze`), so that the collections of
-the interpreter's shutdown pass over them; their memory goes back with the process.
+reference problem, 0.2 to 0.5 s (wall, on a shared 2-core machine) in a command whose
+plan takes about as long, all of it after the files are written.
+:func:`skip_collection_at_exit` has the exit freeze the collector's objects first
+(:func:`gc.freeze`), so that the collections of the interpreter's shutdown pass over
+them; their memory goes back with the process.
 
 Everything else of a normal exit still happens: ``atexit`` handlers (registered before
 or after) run, ``sys.stdout`` and ``sys.stderr`` are flushed, and objects that lose

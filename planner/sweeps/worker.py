@@ -207,7 +207,9 @@ def _trajectory_files(result) -> dict[str, bytes]:
 
 def ignore_interrupts() -> None:
     """Initializer of local worker processes: Ctrl-C is the parent's to handle (it stops
-    the workers itself), so a worker does not print a traceback of its own."""
+    the workers itself), so a worker does not print a traceback of its own; what every
+    case needs is imported now, and the process's exit skips the garbage collector's
+    pass (:mod:`planner.quick_exit`)."""
     import signal
 
     from planner.quick_exit import skip_collection_at_exit
