@@ -123,3 +123,14 @@ def test_python_dash_m_planner_is_the_command():
     proc = subprocess.run([sys.executable, "-m", "planner", "--version"], capture_output=True,
                           text=True, cwd=ROOT, timeout=120)
     assert proc.returncode == 0 and proc.stdout.startswith("planner ")
+
+
+def test_plan_writes_the_animation_itself_while_its_child_draws_the_figure(tmp_path):
+    """With a forked drawing child, the figure is the child's (this process never imports
+    matplotlib) and the animation this process's, written while the child draws."""
+    code = ("from planner.cli import main\n"
+            f"assert main(['plan', 'scenarios/reference.yaml', '--out', {str(tmp_path)!r}, "
+            "'-q']) == 0\n")
+    assert modules_after(code, ("planner.viz", "matplotlib")) == ["planner.viz"]
+    assert (tmp_path / "report.png").stat().st_size > 0
+    assert (tmp_path / "animation.html").stat().st_size > 0

@@ -79,10 +79,9 @@ def run(args: argparse.Namespace) -> int:
     clean_stale(check_output_folder(out_dir), OUTPUT_FILES)  # what killed runs left
     import_scipy()  # what every plan's trajectory needs, without numpy's test tools
 
-    # the child that draws report.png and animation.html imports matplotlib and meshcat
-    # while this process solves
-    drawn = not (args.no_report and args.no_animation)
-    renderer = start_renderer(problem) if drawn else None
+    # the child that draws report.png imports matplotlib while this process solves
+    # (this one writes animation.html while the child draws)
+    renderer = start_renderer(problem) if not args.no_report else None
     try:
         _plan_and_write(args, problem, out_dir, timings, renderer)
     finally:

@@ -55,9 +55,9 @@ def write_outputs(result: PlanResult, out_dir: str | Path, *, animation: bool = 
             :func:`planner.report.phase_timings` fills in the others (``write``
             included), in place; they go into ``meta.timings`` and ``report.txt``.
         renderer: a child process started for this problem
-            (:func:`planner.export.render.start_renderer`) that draws ``report.png`` and
-            ``animation.html``; without it they are drawn here (the figure in a child
-            forked now).
+            (:func:`planner.export.render.start_renderer`) that draws ``report.png``;
+            without it the figure is drawn in a child forked now. ``animation.html`` is
+            written here either way, while the figure is drawn.
 
     Returns:
         The paths written, sorted.
@@ -87,12 +87,11 @@ def write_outputs(result: PlanResult, out_dir: str | Path, *, animation: bool = 
     t_write = time.perf_counter()
     with Staging(out_dir, OUTPUT_FILES) as stage:
         folder = stage.path
-        # the figure (and the animation) are drawn in a child process while this one
-        # writes the other files
-        if renderer is not None and (report or animation):
-            figure = renderer.render(traj, folder / "report.png" if report else None,
-                                     folder / "animation.html" if animation else None)
-            animation = False
+        # the figure is drawn in a child process while this one writes the other files
+        # (the animation too: it needs no matplotlib, and the child's import of it and
+        # its figure are the longer part)
+        if renderer is not None and report:
+            figure = renderer.render(traj, folder / "report.png", None)
         else:
             figure = background.start(report_module.write_figure, result,
                                       folder / "report.png") if report else None

@@ -1,12 +1,16 @@
-"""Drawing ``report.png`` and ``animation.html`` in a process forked before the solve.
+"""Drawing ``report.png`` (and, if asked, ``animation.html``) in a process forked before
+the solve.
 
-Importing matplotlib and meshcat and drawing the two files cost more than the solve of
-the reference problem. :func:`start_renderer`, called once the problem is loaded, forks a
-child that imports them (on the machine's other core) while the caller solves; the
-caller then hands it the trajectory with :meth:`Renderer.render` and writes the other
-files while the child draws. The child inherits the problem (robot and dynamics
-included) through the fork; only the trajectory's piecewise polynomials and the file
-names travel through a pipe.
+Importing matplotlib and drawing the figure cost more than the solve of the reference
+problem. :func:`start_renderer`, called once the problem is loaded, forks a child that
+imports it (on the machine's other core) while the caller solves; the caller then hands
+it the trajectory with :meth:`Renderer.render` and writes the other files while the
+child draws. :func:`planner.export.write_outputs` asks it for the figure only and writes
+the animation itself meanwhile: the animation needs no matplotlib, and the child's
+import and figure are the longer of the two paths (on the reference plan, 0.55 and 0.3 s
+of CPU against the animation's 0.15 s). The child inherits the problem (robot and
+dynamics included) through the fork; only the trajectory's piecewise polynomials and the
+file names travel through a pipe.
 
 Where forking is not possible or not safe (see :func:`planner.export.background.can_fork`),
 :func:`start_renderer` returns None and the caller draws the files itself.
@@ -28,9 +32,9 @@ from planner.trajectory import Trajectory
 
 # imported before the fork: the solve needs them too, and the child then inherits them
 SHARED = ("scipy.interpolate", "scipy.integrate")
-# imported by the child while the parent solves
-PRELOAD = ("matplotlib.figure", "matplotlib.backends.backend_agg", "planner.report",
-           "planner.viz")
+# imported by the child while the parent solves (the animation, which the CLI has the
+# parent write while the child draws the figure, would import planner.viz on demand)
+PRELOAD = ("matplotlib.figure", "matplotlib.backends.backend_agg", "planner.report")
 
 
 class Renderer:
