@@ -34,7 +34,8 @@ BASELINE_METHOD = "toppra_straight_line"
 
 def plan(problem: Problem | str | os.PathLike, *,
          progress: Callable[[dict], None] | None = None,
-         warm_from: PlanResult | None = None) -> PlanResult:
+         warm_from: PlanResult | None = None,
+         baseline: bool = True) -> PlanResult:
     """Solve ``problem`` with its method; for minimum-time collocation plans that
     succeed, add the TOPPRA baseline along the straight joint line.
 
@@ -45,6 +46,8 @@ def plan(problem: Problem | str | os.PathLike, *,
             collocation plan with IPOPT and the same NLP structure starts from its
             solution and multipliers (:mod:`planner.collocation.method`); the result is
             checked and certified as any. Its notes say when it could not be used.
+        baseline: compute the baseline (False: ``result.baseline`` stays None, for a
+            caller that does not use it; the plan itself is the same).
 
     Returns:
         The result; ``result.success`` says whether it is a solution.
@@ -60,7 +63,7 @@ def plan(problem: Problem | str | os.PathLike, *,
     if warm_from is not None and not isinstance(warm_from, PlanResult):
         raise TypeError(f"warm_from: expected a PlanResult, got {type(warm_from).__name__}")
     end = None if warm_from is None else warm_from.solver_end
-    result = _plan(problem, progress, end)
+    result = _plan(problem, progress, end, baseline)
     if warm_from is not None and end is None:
         result.notes.append("start: the result given as warm_from holds no solver end (a "
                             "failed plan, another method or solver); solved from the guess")
@@ -70,7 +73,7 @@ def plan(problem: Problem | str | os.PathLike, *,
 
 
 def _plan(problem: Problem, progress: Callable[[dict], None] | None,
-          warm_from: Any = None) -> PlanResult:
+          warm_from: Any = None, baseline: bool = True) -> PlanResult:
     unreachable = reach_failure(problem)
     if unreachable:
         return PlanResult(success=False, status=Status.UNREACHABLE, message=unreachable,
@@ -96,7 +99,7 @@ def _plan(problem: Problem, progress: Callable[[dict], None] | None,
         if hint and "gravity" not in result.message:
             result.message = f"{result.message.rstrip('.')}; {hint}"
         return result
-    if problem.method == "collocation" and problem.objective.kind == "minimum_time":
+    if baseline and problem.method == "collocation" and problem.objective.kind == "minimum_time":
         started = time.perf_counter()
         result.baseline = compute_baseline(result)
         result.baseline["time"] = time.perf_counter() - started  # wall time [s]
