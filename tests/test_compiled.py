@@ -115,3 +115,41 @@ def test_the_constraints_row_kernels_are_compiled_with_the_same_numbers(fresh, c
             return np.zeros((len(samples.t), 1))
 
     assert compiled.constraint_library(model, "hermite_simpson", ScriptBound()) is None
+
+
+def test_a_library_holds_its_kernels_derivative_patterns(fresh, chula2, monkeypatch):
+    """A kernel's library holds the nonzero patterns of its derivatives: a process that
+    loads it takes them from there (no SX derivation), equal to the SX derivatives'
+    patterns, with the same numbers; a library without them (an older one) falls back
+    to deriving the SX kernel."""
+    model = dataclasses.replace(chula2.model, name="stored-patterns")
+    compiled.library(model, "trapezoidal", ("point", "interval"))
+    from planner.collocation.nlp.kernels import build_kernels
+
+    ker = build_kernels(model, "trapezoidal")
+    want = {name: local_derivatives(getattr(ker, name)) for name in ("point", "interval")}
+    caches.clear("collocation.loaded", "collocation.derivatives")
+
+    def no_derivation(f):
+        raise AssertionError(f"{f.name()} derived although its library holds its patterns")
+
+    monkeypatch.setattr(compiled, "local_derivatives", no_derivation)
+    loaded, _ = _kernels(model)
+    rng = np.random.default_rng(5)
+    for name, (_, der) in loaded.items():
+        ref = want[name]
+        for attr in ("jac_rows", "jac_cols", "hess_rows", "hess_cols"):
+            assert np.array_equal(getattr(der, attr), getattr(ref, attr)), (name, attr)
+        f = getattr(ker, name)
+        args = [rng.uniform(-1, 1, f.size_in(i)) for i in range(f.n_in())]
+        lam = rng.uniform(-1, 1, f.size1_out(0))
+        assert np.allclose(np.array(der.hess(*args, lam)), np.array(ref.hess(*args, lam)),
+                           rtol=1e-12, atol=1e-12), name
+    monkeypatch.undo()
+    # an older library, without the patterns: derived from the SX kernel
+    caches.clear("collocation.loaded")
+    monkeypatch.setattr(compiled, "_stored_pattern", lambda name, path: None)
+    loaded, _ = _kernels(model)
+    for name, (_, der) in loaded.items():
+        assert np.array_equal(der.hess_rows, want[name].hess_rows), name
+        assert np.array_equal(der.jac_cols, want[name].jac_cols), name

@@ -377,3 +377,50 @@ def test_the_interval_rows_bound_the_clearance_on_every_piece(kind):
             assert np.all(bound[i * k:(i + 1) * k] <= smallest + 1e-9)
             gaps.append(smallest - bound[i * k:(i + 1) * k])
     assert np.median(gaps) < 0.05  # a bound, not a vacuous one: within a few cm
+
+
+def test_ipopt_evaluates_f_and_g_by_the_compiled_kernels(monkeypatch):
+    """The solver's f and g (``AssembledNLP.oracle``) are the compiled kernels' (the
+    clearance kernels' among them), equal to the SX functions' to 1e-12; a plan with
+    them is the plan with IPOPT evaluating the SX functions (same iterations, the same
+    duration to 1e-12)."""
+    import casadi as ca
+
+    from planner import caches
+    from planner.collocation.bounds import PointFactors, numeric_nlp, uniform_fractions
+    from planner.collocation.nlp import build_nlp, compiled, structure_of
+    from planner.collocation.nlp.transcription import BuiltNLP
+
+    p = load_scenario(ROOT / "scenarios" / "reference.yaml")
+    p = dataclasses.replace(p, collocation=dataclasses.replace(p.collocation, intervals=8),
+                            obstacles=(Sphere((0.45, 0.25, 0.4), 0.06, name="ball"),))
+    caches.clear("collocation.nlp")
+    built = build_nlp(structure_of(p))
+    nlp, lay = built.nlp, built.layout
+    if compiled.enabled():
+        assert any(name.startswith("clear_") and "External" in str(f)
+                   for name, f in nlp.functions.items()), nlp.functions
+    x, par = nlp.nlp["x"], nlp.nlp["p"]
+    sx = ca.Function("sx_oracle", [x, par], [nlp.nlp["f"], nlp.nlp["g"]])
+    fast = ca.Function("fast_oracle", [x, par], [nlp.oracle["f"], nlp.oracle["g"]])
+    num = numeric_nlp(p, built, factors=PointFactors.ones(lay), fractions=uniform_fractions(lay),
+                      phase_guess=np.ones(lay.P), regularization=0.0)
+    rng = np.random.default_rng(8)
+    for _ in range(3):
+        point = rng.uniform(-1.0, 1.0, lay.nx)
+        for a, b in zip(sx(point, num.p), fast(point, num.p), strict=True):
+            assert np.allclose(np.array(a), np.array(b), rtol=1e-12, atol=1e-12)
+    with_compiled = planner.plan(p)
+    caches.clear("collocation.nlp", "collocation.solutions")
+
+    def sx_solver(self, name, options):
+        opts = dict(options, grad_f=self.nlp.grad_f, jac_g=self.nlp.jac_g,
+                    hess_lag=self.nlp.hess_lag)
+        return ca.nlpsol(f"collocation_{name}", "ipopt", self.nlp.nlp, opts)
+
+    monkeypatch.setattr(BuiltNLP, "make_solver", sx_solver)
+    with_sx = planner.plan(p)
+    caches.clear("collocation.nlp", "collocation.solutions")
+    assert with_compiled.success and with_sx.success
+    assert with_compiled.iterations == with_sx.iterations
+    assert abs(with_compiled.duration - with_sx.duration) <= 1e-12

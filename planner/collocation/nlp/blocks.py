@@ -98,7 +98,11 @@ class AssembledNLP:
     """The NLP's callbacks as MX functions, ready for ``nlpsol``.
 
     Attributes:
-        nlp: {'x', 'p', 'f', 'g'} MX expressions.
+        nlp: {'x', 'p', 'f', 'g'} MX expressions of the SX block functions (which
+            CasADi can differentiate).
+        oracle: the same with each block's ``replace`` function (compiled code):
+            what IPOPT evaluates f and g with (:data:`ORACLE_OPTIONS`); equal to
+            ``nlp`` where no block is replaced.
         grad_f: (x, p) -> (f, grad_f).
         jac_g: (x, p) -> (g, jac_g).
         hess_lag: (x, p, lam_f, lam_g) -> triu of the Lagrangian Hessian.
@@ -113,6 +117,14 @@ class AssembledNLP:
     np: int
     ng: int
     functions: dict[str, ca.Function] = field(default_factory=dict)
+    oracle: dict = field(default_factory=dict)
+
+
+# nlpsol options for a solver on AssembledNLP.oracle, whose compiled functions have no
+# derivatives: IPOPT's derivatives are the callbacks (grad_f, jac_g, hess_lag), and the
+# parameters' multipliers, the one thing nlpsol would differentiate the oracle for, are
+# not used.
+ORACLE_OPTIONS = {"calc_lam_p": False, "no_nlp_grad": True}
 
 
 def _gather(vec: ca.MX, index: np.ndarray) -> ca.MX:
@@ -169,8 +181,8 @@ def assemble(blocks: list[Block], nx: int, np_: int, ng: int,
         functions[b.name] = fun
         U = _gather(x, b.var_index)
         P = _gather(p, b.par_index)
-        # The oracle (f, g) keeps the SX function, which CasADi can differentiate
-        # (nlpsol derives the Lagrangian gradient from it at the solution).
+        # ``nlp`` keeps the SX function, which CasADi can differentiate; IPOPT's f and g
+        # (``oracle``) are the fast one's.
         out = b.function.map(b.count)(U, P)
         out_fast = fun.map(b.count)(U, P) if fun is not b.function else out
         jnz = der.jac.map(b.count)(U, P)
@@ -251,6 +263,7 @@ def assemble(blocks: list[Block], nx: int, np_: int, ng: int,
         hess_lag=ca.Function("nlp_hess_l", [x, p, lam_f, lam_g], [H],
                              ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"]),
         nx=nx, np=np_, ng=ng, functions=functions,
+        oracle={"x": x, "p": p, "f": f2, "g": g2},
     )
 
 

@@ -33,6 +33,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import casadi as ca
+import numpy as np
 
 from planner import caches, dynamics
 from planner import model as model_module
@@ -49,7 +50,7 @@ QUICK_FLAGS = ("-O0", "-fPIC", "-shared")
 # 672 kB take gcc 1.7 s at -O0 and 10.2 s at -O1, its Hessian 34 against 9.6 us per
 # point; the interior kernel's 854 kB 1.7 against 11.6 s and 39 against 20 us.
 QUICK_SOURCE = 300_000
-_FORMAT = "3"  # raise when the layout of the generated library changes
+_FORMAT = "4"  # raise when the layout of the generated library changes
 _SOURCES = (dynamics, model_module, blocks, kernels, base, trapezoidal, hermite_simpson, scaling)
 
 
@@ -143,13 +144,35 @@ def _compile_functions(functions: list[ca.Function], target: Path) -> None:
 
 
 def _source(functions: list[ca.Function]) -> str:
-    """The C code of ``functions`` and their derivatives."""
+    """The C code of ``functions``, their derivatives and the nonzero patterns of these
+    (:func:`pattern_function`)."""
     cg = ca.CodeGenerator("plc_kernels.c", {"with_header": False})
     for f in functions:
         der = local_derivatives(f)
-        for g in (f, der.jac, der.hess):
+        for g in (f, der.jac, der.hess, pattern_function(f.name(), der)):
             cg.add(g)
     return cg.dump()
+
+
+def pattern_function(name: str, der: LocalDerivatives) -> ca.Function:
+    """``() -> (jac_rows, jac_cols, hess_rows, hess_cols)`` of the kernel ``name``: the
+    local nonzero patterns of its derivatives as constants, compiled into its library so
+    that a process loading it need not derive the SX kernel again to learn them (for a
+    clearance kernel that derivation is most of the NLP's build)."""
+    parts = (der.jac_rows, der.jac_cols, der.hess_rows, der.hess_cols)
+    return ca.Function(f"{name}_pattern", [],
+                       [ca.DM(np.asarray(v, float).reshape(-1, 1)) for v in parts],
+                       [], ["jac_rows", "jac_cols", "hess_rows", "hess_cols"])
+
+
+def _stored_pattern(name: str, path: Path) -> tuple[np.ndarray, ...] | None:
+    """The four nonzero patterns of kernel ``name`` stored in the library ``path``
+    (:func:`pattern_function`), or None when it holds none."""
+    try:
+        stored = ca.external(f"{name}_pattern", str(path))
+    except RuntimeError:
+        return None
+    return tuple(np.asarray(v, float).ravel().round().astype(int) for v in stored.call([]))
 
 
 def _compile_many(jobs: list[tuple[list[ca.Function], Path]]) -> None:
@@ -257,13 +280,17 @@ def _loaded(key: tuple, path: Path, make: Callable[[], ca.Function]
     found = _LOADED.get(key)
     if found is None:
         f = make()
-        der = local_derivatives(f)
+        name = f.name()
+        pattern = _stored_pattern(name, path)
+        if pattern is None:  # a library without them: derive the SX kernel
+            der = local_derivatives(f)
+            pattern = (der.jac_rows, der.jac_cols, der.hess_rows, der.hess_cols)
         try:
-            ext = [ca.external(g.name(), str(path)) for g in (f, der.jac, der.hess)]
+            ext = [ca.external(g, str(path)) for g in (name, f"{name}_jac", f"{name}_hess")]
         except RuntimeError:
             return None  # not kept: the next call tries the library again
-        found = (ext[0], LocalDerivatives(ext[1], der.jac_rows, der.jac_cols,
-                                          ext[2], der.hess_rows, der.hess_cols))
+        found = (ext[0], LocalDerivatives(ext[1], pattern[0], pattern[1], ext[2], pattern[2],
+                                          pattern[3]))
         _LOADED.put(key, found)
     return found
 

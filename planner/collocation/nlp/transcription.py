@@ -30,7 +30,7 @@ import casadi as ca
 import numpy as np
 
 from planner import caches
-from planner.collocation.nlp.blocks import AssembledNLP, Block, assemble
+from planner.collocation.nlp.blocks import ORACLE_OPTIONS, AssembledNLP, Block, assemble
 from planner.collocation.nlp.compiled import compiled_kernel, library
 from planner.collocation.nlp.constraints import add_constraint_blocks
 from planner.collocation.nlp.kernels import Kernels, build_kernels
@@ -58,11 +58,13 @@ class BuiltNLP:
     solvers: dict = field(default_factory=dict)  # filled by planner.collocation.ipopt
 
     def make_solver(self, name: str, options: dict) -> ca.Function:
-        """A new IPOPT solver of this NLP with ``options`` (CasADi nlpsol options)."""
+        """A new IPOPT solver of this NLP with ``options`` (CasADi nlpsol options); f
+        and g evaluated by the compiled kernels where there are some
+        (:attr:`AssembledNLP.oracle`)."""
         limit_blas_threads()
-        opts = dict(options)
+        opts = dict(options, **ORACLE_OPTIONS)
         opts.update(grad_f=self.nlp.grad_f, jac_g=self.nlp.jac_g, hess_lag=self.nlp.hess_lag)
-        return ca.nlpsol(f"collocation_{name}", "ipopt", self.nlp.nlp, opts)
+        return ca.nlpsol(f"collocation_{name}", "ipopt", self.nlp.oracle, opts)
 
 
 _BUILT = caches.cache("collocation.nlp", 16)
