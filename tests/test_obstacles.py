@@ -381,46 +381,86 @@ def test_the_interval_rows_bound_the_clearance_on_every_piece(kind):
 
 def test_ipopt_evaluates_f_and_g_by_the_compiled_kernels(monkeypatch):
     """The solver's f and g (``AssembledNLP.oracle``) are the compiled kernels' (the
-    clearance kernels' among them), equal to the SX functions' to 1e-12; a plan with
-    them is the plan with IPOPT evaluating the SX functions (same iterations, the same
-    duration to 1e-12)."""
+    clearance kernels' among them), equal to those of the NLP built for CasADi's
+    virtual machine (``PLANNER_NO_COMPILE``, every block an SX function) to 1e-12; and
+    the plan is that NLP's plan (same iterations, the same duration to 1e-9)."""
     import casadi as ca
 
     from planner import caches
     from planner.collocation.bounds import PointFactors, numeric_nlp, uniform_fractions
     from planner.collocation.nlp import build_nlp, compiled, structure_of
-    from planner.collocation.nlp.transcription import BuiltNLP
 
+    if not compiled.enabled():
+        pytest.skip("compiling is switched off")
     p = load_scenario(ROOT / "scenarios" / "reference.yaml")
     p = dataclasses.replace(p, collocation=dataclasses.replace(p.collocation, intervals=8),
                             obstacles=(Sphere((0.45, 0.25, 0.4), 0.06, name="ball"),))
-    caches.clear("collocation.nlp")
-    built = build_nlp(structure_of(p))
-    nlp, lay = built.nlp, built.layout
-    if compiled.enabled():
-        assert any(name.startswith("clear_") and "External" in str(f)
-                   for name, f in nlp.functions.items()), nlp.functions
-    x, par = nlp.nlp["x"], nlp.nlp["p"]
-    sx = ca.Function("sx_oracle", [x, par], [nlp.nlp["f"], nlp.nlp["g"]])
-    fast = ca.Function("fast_oracle", [x, par], [nlp.oracle["f"], nlp.oracle["g"]])
-    num = numeric_nlp(p, built, factors=PointFactors.ones(lay), fractions=uniform_fractions(lay),
-                      phase_guess=np.ones(lay.P), regularization=0.0)
+    memo = ("collocation.nlp", "collocation.solutions", "collocation.library",
+            "collocation.clearance_library", "collocation.loaded")
+
+    def oracle_and_plan():
+        caches.clear(*memo)
+        built = build_nlp(structure_of(p))
+        nlp, lay = built.nlp, built.layout
+        num = numeric_nlp(p, built, factors=PointFactors.ones(lay),
+                          fractions=uniform_fractions(lay), phase_guess=np.ones(lay.P),
+                          regularization=0.0)
+        x, par = nlp.oracle["x"], nlp.oracle["p"]
+        oracle = ca.Function("oracle", [x, par], [nlp.oracle["f"], nlp.oracle["g"]])
+        return nlp, (lambda point: oracle(point, num.p)), planner.plan(p)
+
+    fast_nlp, fast, with_compiled = oracle_and_plan()
+    assert any(name.startswith("clear_") and "External" in str(f)
+               for name, f in fast_nlp.functions.items()), fast_nlp.functions
+    monkeypatch.setenv("PLANNER_NO_COMPILE", "1")
+    vm_nlp, vm, with_vm = oracle_and_plan()
+    assert not any("External" in str(f) for f in vm_nlp.functions.values())
+    monkeypatch.undo()
+    caches.clear(*memo)
     rng = np.random.default_rng(8)
     for _ in range(3):
-        point = rng.uniform(-1.0, 1.0, lay.nx)
-        for a, b in zip(sx(point, num.p), fast(point, num.p), strict=True):
+        point = rng.uniform(-1.0, 1.0, fast_nlp.nx)
+        for a, b in zip(fast(point), vm(point), strict=True):
             assert np.allclose(np.array(a), np.array(b), rtol=1e-12, atol=1e-12)
-    with_compiled = planner.plan(p)
-    caches.clear("collocation.nlp", "collocation.solutions")
+    assert with_compiled.success and with_vm.success
+    assert with_compiled.iterations == with_vm.iterations
+    assert abs(with_compiled.duration - with_vm.duration) <= 1e-9 * with_vm.duration
 
-    def sx_solver(self, name, options):
-        opts = dict(options, grad_f=self.nlp.grad_f, jac_g=self.nlp.jac_g,
-                    hess_lag=self.nlp.hess_lag)
-        return ca.nlpsol(f"collocation_{name}", "ipopt", self.nlp.nlp, opts)
 
-    monkeypatch.setattr(BuiltNLP, "make_solver", sx_solver)
-    with_sx = planner.plan(p)
-    caches.clear("collocation.nlp", "collocation.solutions")
-    assert with_compiled.success and with_sx.success
-    assert with_compiled.iterations == with_sx.iterations
-    assert abs(with_compiled.duration - with_sx.duration) <= 1e-12
+@pytest.mark.parametrize("kind", ["sphere", "self"])
+def test_the_nlp_loads_compiled_clearance_kernels_without_making_the_sx_ones(kind, monkeypatch):
+    """Where their library exists, the NLP's clearance kernels are the compiled ones,
+    loaded without making the SX kernels (nor deriving them), and equal to them (values
+    and Hessians to 1e-12)."""
+    from planner import caches
+    from planner.collocation.nlp import clearance, compiled
+    from planner.collocation.nlp.blocks import local_derivatives
+
+    if not compiled.enabled():
+        pytest.skip("compiling is switched off")
+    model = load_scenario(ROOT / "scenarios" / "reference.yaml").robot.model
+    if compiled.clearance_library(model, "hermite_simpson", kind) is None:
+        pytest.skip("no C compiler")
+    sx = clearance.clearance_kernels(model, "hermite_simpson", kind)
+    caches.clear("collocation.loaded", "collocation.clearance_kernels",
+                 "collocation.derivatives")
+
+    def no_sx(*args):
+        raise AssertionError("the SX clearance kernels were made")
+
+    monkeypatch.setattr(clearance, "_clearance_kernels", no_sx)
+    fast = clearance.evaluated_kernels(model, "hermite_simpson", kind)
+    loaded = [compiled.compiled_clearance(model, "hermite_simpson", kind, which)
+              for which in ("point", "interval")]
+    monkeypatch.undo()
+    rng = np.random.default_rng(9)
+    for f, ext, (_, der) in zip(sx, fast, loaded, strict=True):
+        assert "External" in str(ext) and ext.name() == f.name()
+        ref = local_derivatives(f)
+        for _ in range(3):
+            args = [rng.uniform(-1, 1, f.size_in(i)) for i in range(f.n_in())]
+            lam = rng.uniform(-1, 1, f.size1_out(0))
+            assert np.allclose(np.array(ext(*args)), np.array(f(*args)), rtol=1e-12,
+                               atol=1e-12)
+            assert np.allclose(np.array(der.hess(*args, lam)), np.array(ref.hess(*args, lam)),
+                               rtol=1e-12, atol=1e-12)

@@ -115,7 +115,7 @@ def _clearance_kernels(model, scheme_name: str, kind: str) -> tuple[ca.Function,
     W = ca.DM(weights.reshape(-1, n))
     qs = ca.DM(scales.q)
     zq = ca.SX.sym("zq", n)
-    point = ca.Function(f"plc_clear_point_{kind}", [zq, par],
+    point = ca.Function(clearance_kernel_name(kind, "point"), [zq, par],
                         [distance(zq * qs, par) / UNIT])
 
     def split(z):
@@ -149,9 +149,29 @@ def _clearance_kernels(model, scheme_name: str, kind: str) -> tuple[ca.Function,
         coeffs = [half for c in coeffs for half in split_bernstein(c)]
     rows = [0.5 * (ends[i] + ends[i + 1] - ca.mtimes(W, travel_bound_expr(coeffs[i], h / pieces)))
             for i in range(pieces)]
-    interval = ca.Function(f"plc_clear_interval_{kind}", [u, ca.vertcat(w, par)],
+    interval = ca.Function(clearance_kernel_name(kind, "interval"), [u, ca.vertcat(w, par)],
                            [ca.vertcat(*rows) / UNIT])
     return point, interval
+
+
+def clearance_kernel_name(kind: str, which: str) -> str:
+    """The name of the ``which`` ('point' or 'interval') clearance kernel of ``kind``
+    (also its symbol in the compiled library)."""
+    return f"plc_clear_{which}_{kind}"
+
+
+def evaluated_kernels(model, scheme_name: str, kind: str) -> tuple[ca.Function, ca.Function]:
+    """The point and interval kernels of ``kind`` as the NLP evaluates them: the compiled
+    ones where their library exists (loaded without making the SX kernels:
+    :func:`planner.collocation.nlp.compiled.compiled_clearance`), else the SX ones of
+    :func:`clearance_kernels`; the same signatures and numbers."""
+    from planner.collocation.nlp.compiled import compiled_clearance
+
+    fast = [compiled_clearance(model, scheme_name, kind, which)
+            for which in ("point", "interval")]
+    if any(f is None for f in fast):
+        return clearance_kernels(model, scheme_name, kind)
+    return fast[0][0], fast[1][0]
 
 
 def clearance_groups(structure) -> list[tuple[str, int]]:
@@ -177,7 +197,7 @@ def add_clearance_blocks(lay, structure, interval_vars: np.ndarray, w_index: np.
     kernel, its pieces times its columns; columns as the module's docstring says)."""
     n, N = lay.n, lay.N
     groups = clearance_groups(structure)
-    kernels = {kind: clearance_kernels(structure.model, structure.scheme, kind)
+    kernels = {kind: evaluated_kernels(structure.model, structure.scheme, kind)
                for kind, _ in groups}
     widths = [(kind, count, kernels[kind][0].size1_out(0)) for kind, count in groups]
     m = sum(count * k for _, count, k in widths)
@@ -265,7 +285,7 @@ def obstacle_row_shortfall(built, x: np.ndarray, fractions: np.ndarray, obstacle
 
     s, lay = built.structure, built.layout
     kind = obstacle_kind(obstacle)
-    point, interval = clearance_kernels(s.model, s.scheme, kind)
+    point, interval = evaluated_kernels(s.model, s.scheme, kind)
     x = np.asarray(x, float).ravel()
     n, N = lay.n, lay.N
     par = np.asarray(obstacle_parameters(obstacle), float)[:, None]
@@ -360,6 +380,7 @@ def tighten_clearance(extra: np.ndarray, check, margin: float) -> int:
 
 
 __all__ = ["KINDS", "SELF", "UNIT", "add_clearance_blocks", "clearance_groups",
-           "clearance_kernels", "fill_clearance_bounds", "obstacle_row_shortfall",
+           "clearance_kernel_name", "clearance_kernels", "evaluated_kernels",
+           "fill_clearance_bounds", "obstacle_row_shortfall",
            "split_bernstein",
            "tighten_clearance", "travel_bound_expr"]

@@ -272,18 +272,18 @@ def compiled_kernel(model: RobotModel, scheme: str, name: str
                    lambda: getattr(build_kernels(model, scheme), name))
 
 
-def _loaded(key: tuple, path: Path, make: Callable[[], ca.Function]
+def _loaded(key: tuple, path: Path, make: Callable[[], ca.Function], name: str | None = None
             ) -> tuple[ca.Function, LocalDerivatives] | None:
     """The kernel ``make()`` and its derivatives from the library ``path`` (loaded once
     per ``key``; same signatures and nonzero patterns as the SX ones), or None when the
-    library lacks them."""
+    library lacks them. With the kernel's ``name`` given, the SX kernel is not made when
+    the library holds its patterns (:func:`pattern_function`)."""
     found = _LOADED.get(key)
     if found is None:
-        f = make()
-        name = f.name()
+        name = name or make().name()
         pattern = _stored_pattern(name, path)
         if pattern is None:  # a library without them: derive the SX kernel
-            der = local_derivatives(f)
+            der = local_derivatives(make())
             pattern = (der.jac_rows, der.jac_cols, der.hess_rows, der.hess_cols)
         try:
             ext = [ca.external(g, str(path)) for g in (name, f"{name}_jac", f"{name}_hess")]
@@ -356,14 +356,15 @@ def compiled_clearance(model: RobotModel, scheme: str, kind: str, which: str
                        ) -> tuple[ca.Function, LocalDerivatives] | None:
     """The compiled 'point' or 'interval' clearance kernel of ``kind`` with its
     derivatives (same signatures and nonzero patterns as the SX ones), or None."""
-    from planner.collocation.nlp.clearance import clearance_kernels
+    from planner.collocation.nlp.clearance import clearance_kernel_name, clearance_kernels
 
     path = clearance_library(model, scheme, kind)
     if path is None:
         return None
     which_of = {"point": 0, "interval": 1}[which]
     return _loaded((model, scheme, kind, which), path,
-                   lambda: clearance_kernels(model, scheme, kind)[which_of])
+                   lambda: clearance_kernels(model, scheme, kind)[which_of],
+                   clearance_kernel_name(kind, which))
 
 
 # What every constraint's row kernel is written from, besides _SOURCES and its own module.
