@@ -60,15 +60,17 @@ def problem(obstacles, between: bool = True):
 
 
 def timed(p):
-    """The result and the median wall time [s] of REPEATS plans of ``p``, each from
-    emptied caches."""
-    walls = []
+    """The result and the median wall and CPU times [s] of REPEATS plans of ``p``, each
+    from emptied caches (CPU: this process's, which the other jobs on the machine
+    inflate less than the wall clock)."""
+    walls, cpus = [], []
     for _ in range(REPEATS):
         caches.clear()
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         result = planner.plan(p)
         walls.append(time.perf_counter() - t0)
-    return result, statistics.median(walls)
+        cpus.append(time.process_time() - c0)
+    return result, statistics.median(walls), statistics.median(cpus)
 
 
 def warm_up() -> None:
@@ -101,11 +103,12 @@ def run_case(label: str) -> dict:
     """One case in this process: the kernels warmed up, the reference planned REPEATS
     times, then the case (see the module's docstring)."""
     warm_up()
-    base, base_time = timed(problem([]))
+    base, base_time, base_cpu = timed(problem([]))
     p = CASES[label]()
-    r, wall = timed(p)
+    r, wall, cpu = timed(p)
     clearance = penetration_1khz(p, r.trajectory) if r.trajectory is not None else None
     return {"label": label, "success": r.success, "wall": wall, "reference": base_time,
+            "cpu": cpu, "reference_cpu": base_cpu,
             "reference_iterations": base.iterations, "reference_duration": base.duration,
             "duration": r.trajectory.duration if r.trajectory is not None else None,
             "iterations": r.iterations, "clearance": clearance}
@@ -161,16 +164,20 @@ def main(argv=None) -> int:
              f"median of {REPEATS} plans, each from emptied caches (NLP built anew), "
              "compiled kernels from the kernel cache. Each case runs in a fresh process "
              "that first plans the obstacle-free reference (20 IPOPT iterations, 0.6206 s) "
-             f"{REPEATS} times: ratio = case / reference, both medians.", "",
+             f"{REPEATS} times: ratio = case / reference, both medians; the same for the "
+             "process's CPU time.", "",
              "| obstacles | code | success | wall [s] (build + guess + solves) | reference "
-             "[s] | ratio | duration [s] | IPOPT iterations | min clearance at 1 kHz [mm] |",
-             "|---|---|---|---:|---:|---:|---:|---:|---:|"]
+             "[s] | ratio | CPU [s] | reference CPU [s] | CPU ratio | duration [s] | "
+             "IPOPT iterations | min clearance at 1 kHz [mm] |",
+             "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for code, r in rows:
         cl = "-" if r["clearance"] is None else f"{1000 * r['clearance']:.2f}"
-        dur = "-" if r["duration"] is None else f"{r['duration']:.6g}"
+        dur = "-" if r["duration"] is None else f"{r['duration']:.10f}"
+        cpu = (f"{r['cpu']:.3g} | {r['reference_cpu']:.3g} | "
+               f"{r['cpu'] / r['reference_cpu']:.2f}") if "cpu" in r else "- | - | -"
         lines.append(f"| {r['label']} | {code} | {r['success']} | {r['wall']:.3g} | "
-                     f"{r['reference']:.3g} | {r['wall'] / r['reference']:.2f} | {dur} | "
-                     f"{r['iterations']} | {cl} |")
+                     f"{r['reference']:.3g} | {r['wall'] / r['reference']:.2f} | {cpu} | "
+                     f"{dur} | {r['iterations']} | {cl} |")
     lines += ["", "A negative minimum clearance is a penetration: with constraints at the "
               "collocation points only, a link passes through the ball between points "
               "when the value is below zero; with the bound between points it keeps the "
