@@ -6,8 +6,10 @@ shared library per model, scheme and kernel serves every NLP. The first time an 
 needs a kernel, CasADi generates its C source and the C compiler (``$CC``, default
 ``gcc``) builds it into the cache folder (``$PLANNER_CACHE_DIR``, default
 ``$XDG_CACHE_HOME/planner`` or ``~/.cache/planner``); later processes load the library
-directly. Only the kernels an NLP uses are compiled (a minimum-time plan never compiles
-the effort objective's kernel, the largest of all), and the missing ones are compiled at
+directly, with the nonzero patterns of the derivatives stored in it
+(:func:`pattern_function`: no SX kernel is derived to learn them). Only the kernels an
+NLP uses are compiled (a minimum-time plan never compiles the effort objective's
+kernel, the largest of all), and the missing ones are compiled at
 the same time, one compiler process per kernel, as many at once as the machine has
 cores. A kernel whose C code is long (:data:`QUICK_SOURCE`) is first compiled without
 optimisation (``-O0``, about six times faster to compile, its derivatives two to three
