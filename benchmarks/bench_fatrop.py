@@ -453,13 +453,13 @@ def rockit_case(N: int = 100, reps: int = 5) -> dict:
         problem.goal, positions=tuple(near_goal)))
     # (warm_nlp plans the problem into the emptied memory, which serves remembered)
     walls = {"rockit": [], "rockit_warm": [], "warm_nlp": [], "remembered": [],
-             "rockit_nearby": [], "nearby": [], "nearby_cold": []}
+             "rockit_nearby": [], "nearby": [], "nearby_bare": [], "nearby_cold": []}
     cpus = {k: [] for k in walls}
     solve_times = {k: [] for k in walls if not k.startswith("rockit")}
     out = {}
     for _ in range(reps):
         for what in walls:
-            if what in ("warm_nlp", "nearby", "nearby_cold"):
+            if what in ("warm_nlp", "nearby", "nearby_bare", "nearby_cold"):
                 caches.clear("collocation.solutions")
             ocp.set_value(ocp.goal, near_goal if what == "rockit_nearby" else goal)
             c0, w0 = time.process_time(), time.perf_counter()
@@ -473,6 +473,8 @@ def rockit_case(N: int = 100, reps: int = 5) -> dict:
                 sol = ocp.solve()
             elif what == "nearby":
                 r = planner.plan(nearby, warm_from=first)
+            elif what == "nearby_bare":  # without the TOPPRA baseline, as rockit
+                r = planner.plan(nearby, warm_from=first, baseline=False)
             elif what == "nearby_cold":
                 r = planner.plan(nearby)
             else:
@@ -530,6 +532,7 @@ def rockit_report() -> str:
              "rockit_nearby": f"nearby (q1 goal +{NEARBY_MOVE} rad): rockit + FATROP from "
                               "the first problem's solution and multipliers",
              "nearby": "nearby: planner, `warm_from` the first plan",
+             "nearby_bare": "nearby: the same, `baseline=False` (no TOPPRA baseline)",
              "nearby_cold": "nearby: planner, warm NLP (from the guess)"}
     for what, label in names.items():
         x = r[what]
