@@ -31,7 +31,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from results import machine, write_section
+from results import code_trees, machine, write_section
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -161,14 +161,8 @@ def main() -> None:
     tmp = Path(tempfile.mkdtemp(prefix="bench_first_plan_"))
     panda = panda_wrapper(tmp)
     arms = [a for a in args.arms.split(",") if a != "panda" or panda]
-    trees = {"this tree": ROOT}
-    if args.before:
-        before = tmp / "before"
-        subprocess.run(["git", "worktree", "add", "--detach", str(before), args.before],
-                       cwd=ROOT, check=True, capture_output=True)
-        trees = {f"before ({args.before})": before, "this tree": ROOT}
     rows, kernel_rows = [], []
-    try:
+    with code_trees(args.before, tmp) as trees:
         warm = tmp / "warm-cache"
         for tree in trees.values():  # the reference's kernels cached for every tree
             run_case(tree, "reference", warm, panda)
@@ -189,10 +183,6 @@ def main() -> None:
                     f"{ref['wall']:.2f} | {first['wall'] / ref['wall']:.1f} |")
                 print(rows[-1], flush=True)
             kernel_names = list(code)
-    finally:
-        if args.before:
-            subprocess.run(["git", "worktree", "remove", "--force", str(tmp / "before")],
-                           cwd=ROOT, capture_output=True)
     end_load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
     lines = [
         "## First plan of a new arm (`benchmarks/bench_first_plan.py`)", "", header, "",

@@ -29,7 +29,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from results import machine, write_section
+from results import code_trees, machine, write_section
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -98,14 +98,8 @@ def main() -> None:
     args = parser.parse_args()
     header = machine(["casadi", "numpy"])
     tmp = Path(tempfile.mkdtemp(prefix="bench_via_"))
-    trees = {"this tree": ROOT}
-    if args.before:
-        before = tmp / "before"
-        subprocess.run(["git", "worktree", "add", "--detach", str(before), args.before],
-                       cwd=ROOT, check=True, capture_output=True)
-        trees = {f"before ({args.before})": before, "this tree": ROOT}
     rows = []
-    try:
+    with code_trees(args.before, tmp) as trees:
         for case in args.cases.split(","):
             k, intervals, noise = CASES[case]
             for label, tree in trees.items():
@@ -117,10 +111,6 @@ def main() -> None:
                     f"{' -> '.join(map(str, r['sizes']))} | {iters} | {r['iterations']} | "
                     f"{r['plan']:.1f} | {r['wall']:.1f} | {'yes' if r['capped'] else 'no'} |")
                 print(rows[-1], flush=True)
-    finally:
-        if args.before:
-            subprocess.run(["git", "worktree", "remove", "--force", str(tmp / "before")],
-                           cwd=ROOT, capture_output=True)
     end_load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
     lines = [
         "## Many via points: mesh refinement (`benchmarks/bench_via.py`)", "", header, "",

@@ -6,11 +6,12 @@ Each benchmark owns one section of ``RESULTS.md``, between the lines
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import os
 import platform
 import subprocess
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from importlib import metadata
 from pathlib import Path
 
@@ -50,3 +51,23 @@ def write_section(name: str, body: str, path: Path = RESULTS) -> None:
     else:
         new = old.rstrip("\n") + "\n\n" + block + "\n"
     path.write_text(new, encoding="utf-8")
+
+
+@contextlib.contextmanager
+def code_trees(before: str | None, tmp: Path) -> Iterator[dict[str, Path]]:
+    """The code a benchmark runs, by the label of its rows: this tree, and with
+    ``before`` (a commit) first the code of that commit too, in a temporary git worktree
+    under ``tmp`` removed at the end (``--before REV``: the two interleaved, so that both
+    meet the same load)."""
+    if not before:
+        yield {"this tree": ROOT}
+        return
+    path = tmp / "before"
+    subprocess.run(["git", "worktree", "add", "--detach", str(path), before], cwd=ROOT,
+                   check=True, capture_output=True)
+    try:
+        yield {f"before ({before})": path, "this tree": ROOT}
+    finally:
+        subprocess.run(["git", "worktree", "remove", "--force", str(path)], cwd=ROOT,
+                       capture_output=True)
+

@@ -179,10 +179,10 @@ class RetimeOptions:
 
 def _split_obstacles(robot: Robot, obstacles: tuple, margin: float) -> tuple[tuple, tuple]:
     """``obstacles`` as (those some link can come within ``margin`` of, the others);
-    more of the first than MAX_OBSTACLES is an InputError keyed ``obstacles``. When none
-    is within reach and the model has pairs of links to keep apart, the first stays with
-    the first group: the links are kept clear of each other through the obstacles'
-    clearance (its own rows hold whatever the motion)."""
+    more of the first than MAX_OBSTACLES is an InputError keyed ``obstacles``. (The
+    links are kept clear of each other with every obstacle out of reach too: the
+    self-collision pairs do not ride on the obstacles kept,
+    :func:`planner.geometry.keeps_links_apart`.)"""
     if not obstacles:
         return (), ()
     from planner.geometry.model_shapes import model_geometry  # the geometry sits above
@@ -196,10 +196,7 @@ def _split_obstacles(robot: Robot, obstacles: tuple, margin: float) -> tuple[tup
                          f"{MAX_OBSTACLES} are accepted (each adds rows at every point of "
                          f"the motion; {len(obstacles) - len(near)} more lie out of reach "
                          "and would be left out)", key="obstacles")
-    far = tuple(ob for ob, c in zip(obstacles, can, strict=True) if not c)
-    if not near and far and geo.self_pairs:
-        return far[:1], far[1:]
-    return near, far
+    return near, tuple(ob for ob, c in zip(obstacles, can, strict=True) if not c)
 
 
 @dataclass(frozen=True, eq=False)
@@ -227,7 +224,8 @@ class Problem:
         obstacles: obstacles in the base frame, each a ``Sphere``, ``Box``, ``Capsule`` or
             ``HalfSpace`` of :mod:`planner.geometry` (a ``(center, radius)`` pair is
             taken as a sphere); every link avoids every one, and with any obstacle
-            the non-adjacent links avoid each other too. Those that no link can come
+            given (even every one out of reach) the non-adjacent links avoid each
+            other too. Those that no link can come
             within ``clearance`` of are moved to ``far_obstacles`` on construction
             (:func:`planner.geometry.reach.reachable`); more than
             :data:`~planner.geometry.reach.MAX_OBSTACLES` within reach is an InputError.

@@ -91,6 +91,8 @@ NOT_CACHES = {
     ("constraints/base.py", "_CONSTRAINTS"): "the constraints, one per kind, made on import",
     ("interrupts.py", "received"): "the signals a solve held, cleared when they are raised",
     ("collocation/nlp/compiled.py", "COMPILE_LISTENERS"): "displays told of compilations",
+    ("collocation/nlp/compiled.py", "_RUNNING"): "the optimising compilers running now",
+    ("collocation/nlp/compiled.py", "_WAITING"): "the optimising compilers waiting to run",
     ("collocation/ipopt.py", "_LOG_DIR"): "the IPOPT log folder: made once, removed at exit",
     ("sweeps/worker.py", "_PRIVATE"): "the worker's folder: made once, removed at exit",
 }

@@ -4,10 +4,12 @@ with the same numbers, and the optimised ones replace them in the cache."""
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import os
 import shutil
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -153,3 +155,147 @@ def test_a_library_holds_its_kernels_derivative_patterns(fresh, chula2, monkeypa
     for name, (_, der) in loaded.items():
         assert np.array_equal(der.hess_rows, want[name].hess_rows), name
         assert np.array_equal(der.jac_cols, want[name].jac_cols), name
+# -- the detached optimising compilers: reaped, capped, never waited for ---------------
+
+HELD_COMPILER = """#!/bin/sh
+# The C compiler, except that an optimising run (-O1) logs its start and end and waits
+# for the file {release} first (the test decides when it may finish; 10 minutes at most).
+case " $* " in
+  *" -O1 "*)
+    echo "start $$" >> {log}
+    n=0; while [ ! -e {release} ] && [ $n -lt 12000 ]; do sleep 0.05; n=$((n + 1)); done
+    {cc} "$@"; status=$?
+    echo "end $$" >> {log}
+    exit $status;;
+esac
+exec {cc} "$@"
+"""
+
+
+@pytest.fixture
+def held(tmp_path_factory, monkeypatch):
+    """A compiler whose optimising runs wait for a release file: (log, release)."""
+    folder = tmp_path_factory.mktemp("held_compiler")
+    log, release = folder / "optimising.log", folder / "release"
+    script = folder / "cc"
+    script.write_text(HELD_COMPILER.format(log=log, release=release,
+                                           cc=shutil.which(os.environ.get("CC", "gcc"))))
+    script.chmod(0o755)
+    monkeypatch.setenv("CC", str(script))
+    yield log, release
+    release.touch()  # a failed test leaves no compiler held
+
+
+def most_at_once(log) -> tuple[int, int]:
+    """(most optimising runs at once, runs ended) from the held compiler's log."""
+    running = most = ended = 0
+    for line in log.read_text().splitlines():
+        running += 1 if line.startswith("start") else -1
+        ended += line.startswith("end")
+        most = max(most, running)
+    return most, ended
+
+
+def zombie_children() -> list[int]:
+    """Process ids of this process's children that ended and were not waited for."""
+    out = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        with contextlib.suppress(OSError):
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            if fields[0] == "Z" and int(fields[1]) == os.getpid():
+                out.append(int(stat.parent.name))
+    return out
+
+
+def wait_for(condition, what: str, limit: float = 300.0) -> None:
+    deadline = time.monotonic() + limit
+    while not condition():
+        assert time.monotonic() < deadline, f"still waiting for {what}"
+        time.sleep(0.1)
+
+
+def optimised(folder) -> list[str]:
+    return sorted(p.name for p in folder.glob("plc_*.so") if ".quick" not in p.name)
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
+def test_optimising_compilers_run_one_at_a_time_and_leave_no_zombie(fresh, held, chula2,
+                                                                      monkeypatch):
+    """Two long kernels: the plan's libraries are the quick ones, one optimising
+    compiler runs and the other waits for it; once both end, both optimised libraries
+    are in the cache and no child of this process is left unreaped."""
+    log, release = held
+    monkeypatch.setattr(compiled, "QUICK_SOURCE", 0)
+    monkeypatch.setattr(compiled, "OPTIMISE_SLOTS", 1)
+    model = dataclasses.replace(chula2.model, name="one-at-a-time")
+    path, note = compiled.library(model, "trapezoidal", ("point", "interval"))
+    assert path is not None and path.name.endswith(".quick.so"), note
+    wait_for(lambda: log.exists(), "the first optimising compiler")
+    assert compiled.optimising() == 1 and len(compiled._WAITING) == 1
+    release.touch()
+    wait_for(lambda: len(optimised(fresh)) == 2 and compiled.optimising() == 0,
+             "both optimised libraries")
+    assert most_at_once(log) == (1, 2), log.read_text()
+    assert not zombie_children()
+    assert not list(fresh.glob("*.quick.so")) and not list(fresh.glob(".*"))
+
+
+EXITING = """
+import dataclasses, sys
+import planner
+from planner.collocation.nlp import compiled
+compiled.QUICK_SOURCE = 0
+compiled.OPTIMISE_SLOTS = 1
+model = dataclasses.replace(planner.load_robot(sys.argv[1]).model, name="handed-over")
+path, note = compiled.library(model, "trapezoidal", ("point", "interval"))
+print(path.name)
+"""
+
+
+def test_a_process_exits_without_waiting_and_its_queued_compiler_still_runs(
+        fresh, held, tmp_path):
+    """A process that started an optimising compiler (held) and queued a second exits at
+    once, with Python's development mode showing no ResourceWarning; the queued one is
+    handed over and runs after the first, never beside it."""
+    import subprocess
+    import sys
+
+    log, release = held
+    proc = subprocess.run([sys.executable, "-X", "dev", "-c", EXITING,
+                           str(Path(__file__).parents[1] / "models" / "chula2.yaml")],
+                          capture_output=True, text=True, timeout=600,
+                          env=dict(os.environ, PLANNER_CACHE_DIR=str(fresh)))
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip().endswith(".quick.so")
+    assert "ResourceWarning" not in proc.stderr, proc.stderr
+    release.touch()  # the process ended while its compiler was held
+    wait_for(lambda: len(optimised(fresh)) == 2 and not list(fresh.glob(".*")),
+             "both optimised libraries")
+    assert most_at_once(log) == (1, 2), log.read_text()
+
+
+def test_a_forked_child_leaves_its_parents_compilers_to_the_parent(fresh, held, chula2,
+                                                                   monkeypatch):
+    """A child forked while one optimising compiler runs (held) and one waits, exiting
+    through its exit handlers (as a worker process may), hands nothing over: the two
+    libraries are optimised once each, one at a time."""
+    log, release = held
+    monkeypatch.setattr(compiled, "QUICK_SOURCE", 0)
+    monkeypatch.setattr(compiled, "OPTIMISE_SLOTS", 1)
+    model = dataclasses.replace(chula2.model, name="forked")
+    compiled.library(model, "trapezoidal", ("point", "interval"))
+    wait_for(lambda: log.exists(), "the first optimising compiler")
+    pid = os.fork()
+    if pid == 0:  # the child: its exit handlers run (a plain exit, not os._exit)
+        code = 0 if compiled.optimising() == 0 and not compiled._WAITING else 1
+        try:
+            compiled._hand_over_waiting()
+        finally:
+            os._exit(code)
+    _, status = os.waitpid(pid, 0)
+    assert os.waitstatus_to_exitcode(status) == 0  # the child saw no compiler of its own
+    release.touch()
+    wait_for(lambda: len(optimised(fresh)) == 2 and compiled.optimising() == 0,
+             "both optimised libraries")
+    time.sleep(1.0)  # a duplicate handed over by the child would have started by now
+    assert most_at_once(log) == (1, 2), log.read_text()

@@ -95,6 +95,28 @@ def test_an_obstacle_just_beyond_the_reach_is_clear_of_every_link():
             assert coal_distance(capsule, ball) > margin
 
 
+# -- via points at a stop of the range ---------------------------------------------
+
+def test_a_via_point_at_the_quills_upper_stop_is_passed_at_rest(tmp_path, capsys):
+    """The quill (d3) rises to its upper stop (0 m) at the second of three via points:
+    the plan passes it at rest there, and no exported row leaves the range (it was
+    refused after 6 mesh rounds and some 3900 IPOPT iterations: with a free velocity
+    there, the interpolant went past the stop, by 1.2e-8 of the half-range)."""
+    path = scenario_file(tmp_path, "start: {positions: [0, 0, -0.1, 0, 0]}\n" + GOAL
+                         + "via:\n  - {positions: [0.5, -0.3, -0.05, 0.3, 0.2]}\n"
+                         "  - {positions: [0.8, -0.5, 0.0, 0.5, 0.3]}\n"
+                         "  - {positions: [1.1, -0.7, -0.05, 0.7, 0.4]}\n"
+                         "collocation: {intervals: 24}\n")
+    status, _, err = run(["plan", path, "--out", tmp_path / "out", "--no-animation", "-q"],
+                         capsys)
+    assert status == 0, err
+    data = planner.read_trajectory_json(tmp_path / "out" / "trajectory.json")
+    d3 = np.array([p[2] for p in data["positions"]])
+    assert d3.max() <= 0.0 and d3.max() > -1e-3  # it reaches the stop, never past it
+    table = np.genfromtxt(tmp_path / "out" / "trajectory.csv", delimiter=",", names=True)
+    assert table["pos_d3"].max() <= 0.0
+
+
 # -- many obstacles -----------------------------------------------------------------
 
 def test_thousands_of_far_obstacles_are_counted_in_one_short_line(tmp_path, capsys):
@@ -141,23 +163,95 @@ def test_far_obstacles_change_nothing_in_the_plan(tmp_path, capsys):
 
 
 def test_with_every_obstacle_out_of_reach_the_links_are_still_kept_apart(tmp_path, capsys):
-    """Obstacles all beyond reach: one stays in, so that the self-collision pairs are
-    still planned and checked (the report's closest pairs name one), the rest are
-    counted as left out."""
+    """Obstacles all beyond reach: every one is left out (counted), and the
+    self-collision pairs are still planned and checked (the files' closest pairs name
+    them), since they do not ride on any obstacle."""
     path = scenario_file(tmp_path, START + GOAL + "collocation: {intervals: 16}\n"
                          "obstacles:\n" + far_spheres(5))
     status, out, err = run(["check", path], capsys)
     assert status == 0, err
-    assert "1 obstacles kept" in out and "4 obstacles out of reach" in out
+    assert "obstacles kept" not in out and "5 obstacles out of reach" in out
     status, _, err = run(["plan", path, "--out", tmp_path / "out", "--no-animation", "-q"],
                          capsys)
     assert status == 0, err
     meta = planner.read_trajectory_json(tmp_path / "out" / "trajectory.json")["meta"]
-    assert meta["obstacles_out_of_reach"] == 4 and len(meta["obstacles"]) == 1
+    assert meta["obstacles_out_of_reach"] == 5 and meta["obstacles"] == []
     pairs = [c["pair"] for c in meta["clearance"]["closest"] if c["obstacle"] == "self"]
     assert pairs and meta["clearance"]["minimum"] > meta["clearance"]["margin"]
     report = (tmp_path / "out" / "report.txt").read_text(encoding="utf-8")
-    assert "self: link" in report
+    assert "self: link" in report and "5 obstacles out of reach" in report
+
+
+# The PUMA 560 folded at the elbow: its forearm ('link 3 d4') runs through the base
+# post, 0.06 m deep by coal (the test below checks it), from a start clear of it. The
+# scenarios below list one obstacle far out of reach: the links are kept apart with any
+# obstacle given, none of them kept (without any, they are not checked).
+FAR_BALL = "obstacles: [{center: [5, 5, 0], radius: 0.1}]\n"
+PUMA_START = [-0.511, -0.572, -2.497, 2.963, 0.532, -2.465]
+PUMA_FOLDED = [-0.511, -0.572, -3.697, 2.963, 0.532, -2.465]
+
+
+def puma_capsules(q) -> dict[str, Capsule]:
+    """The PUMA 560's base post and forearm capsules at ``q``, placed by the DH table in
+    numpy (tests/test_obstacles.py)."""
+    model = planner.load_robot(PUMA).model
+    shapes = [s for s in model_link_shapes(model) if s.name in ("link 0 post", "link 3 d4")]
+    placed = link_capsules(model, shapes, np.asarray(q, float))
+    return {s.name: capsule for s, (capsule, _) in zip(shapes, placed, strict=True)}
+
+
+def test_a_fixed_path_through_the_arm_itself_is_refused_with_obstacles_out_of_reach(
+        tmp_path, capsys):
+    """A retiming path whose waypoint folds the PUMA's forearm into its base post, every
+    obstacle out of reach: refused (exit 3) naming the pair, nothing written."""
+    folded = puma_capsules(PUMA_FOLDED)
+    assert coal_distance(folded["link 0 post"], folded["link 3 d4"]) < -0.05
+    clear = puma_capsules(PUMA_START)
+    assert coal_distance(clear["link 0 post"], clear["link 3 d4"]) > 0.05
+    path = tmp_path / "fold.yaml"
+    path.write_text(f"robot: {PUMA}\nmethod: retime\nstart: {{positions: {PUMA_START}}}\n"
+                    f"path: [{PUMA_FOLDED}]\ngoal: {{positions: {PUMA_START[:5] + [0.0]}}}\n"
+                    + FAR_BALL, encoding="utf-8")
+    status, out, err = run(["plan", path, "--out", tmp_path / "out", "--no-animation", "-q"],
+                           capsys)
+    assert status == 3, (out, err)
+    assert "collides" in err and "link 3 d4" in err and "link 0 post" in err, err
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_tool_target_reached_only_through_the_post_is_not_planned(tmp_path, capsys):
+    """A PUMA tool target next to its base post, every obstacle out of reach: the
+    configurations that reach it put the forearm in the post (a plan that ignored the
+    self pairs ended 13 mm inside it), so the plan fails (exit 3), saying which pair is
+    in the way."""
+    path = tmp_path / "tuck.yaml"
+    path.write_text(f"robot: {PUMA}\nstart: {{positions: [2.248, 3.316, -0.367, 0.983, "
+                    "0.605, -1.177]}\ngoal: {tool_position: [0.1967, -0.0052, 0.2838]}\n"
+                    "collocation: {intervals: 20}\n" + FAR_BALL, encoding="utf-8")
+    status, _, err = run(["plan", path, "--out", tmp_path / "out", "--no-animation", "-q"],
+                         capsys)
+    assert status == 3, err
+    assert "puts link 0 post with link 3 d4 within the clearance margin" in err, err
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_via_point_inside_the_arm_itself_is_refused_with_obstacles_out_of_reach(
+        tmp_path, capsys):
+    """A via point that puts the PUMA's forearm in its base post, every obstacle out of
+    reach: an input error at that via point, naming the pair (exit 2), at ``check`` and
+    ``plan``."""
+    path = tmp_path / "fold.yaml"
+    path.write_text(f"robot: {PUMA}\nstart: {{positions: {PUMA_START}}}\nvia:\n"
+                    f"  - {{positions: {PUMA_FOLDED}}}\n"
+                    f"goal: {{positions: {PUMA_START[:5] + [0.0]}}}\n" + FAR_BALL,
+                    encoding="utf-8")
+    for word in ("check", "plan"):
+        status, _, err = run([word, path, *(["--out", tmp_path / "out"]
+                                           if word == "plan" else [])], capsys)
+        assert status == 2, err
+        assert re.match(r"^planner: error: \S+fold\.yaml:4:\d+: via\[0\]\.positions: the "
+                        r"via\[0\] is in collision: link 0 post with link 3 d4", err), err
+    assert not (tmp_path / "out").exists()
 
 
 def test_more_obstacles_within_reach_than_the_cap_is_refused_before_any_work(tmp_path,

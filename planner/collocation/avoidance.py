@@ -186,7 +186,8 @@ def far_obstacles(problem: Problem, motions: list[Motion]) -> tuple[int, ...]:
     """Indices of the obstacles that every guess in ``motions`` keeps farther than the
     margin plus :data:`FAR` from every link (its smallest clearance, by the planner's
     smoothed distances, over GUESS_SAMPLES samples of each guess), the nearest obstacle
-    excepted: one stays in the NLP, so that its self-collision rows stay there as well.
+    excepted: one stays in the NLP, so that the NLP keeps the obstacles' clearance rows
+    and the margins the check between points raises on them.
     Their rows are left out of the NLP and checked on each solution instead
     (:class:`~planner.collocation.method.CollocationSolve`, ``left_out``)."""
     clear = problem_clearances(problem)

@@ -17,7 +17,8 @@ from planner.collocation.nlp.constraints import ones as constraint_ones
 from planner.collocation.nlp.structure import Layout
 from planner.collocation.nlp.transcription import BuiltNLP, smoothing_weights
 from planner.constraints import joint_limit_constraints
-from planner.constraints.joint_limits import POSITION_MARGIN  # noqa: F401 (re-exported)
+from planner.constraints.joint_limits import POSITION_MARGIN
+from planner.model import range_middle
 from planner.problem import JointTarget, Problem
 
 T_MIN = 1e-3  # shortest phase [s]
@@ -164,6 +165,22 @@ def numeric_nlp(problem: Problem, built: BuiltNLP, *, factors: PointFactors,
         given = getattr(target, "accelerations", None)
         return given if given is not None else (rest if smooth else None)
 
+    def fix_at_stops(node: int, q) -> None:
+        """A via point's joints at a stop of their range (within the POSITION_MARGIN the
+        points keep from it) pass it at rest, that margin inside the stop as every
+        point: a motion that stays in the range has a zero velocity where it touches a
+        bound, and any other velocity there carries the interpolant past it (by tens of
+        micrometres); at the stop itself the scheme's equations, met to a rounding, put
+        the interpolant past it by that rounding (the range has tolerance 0)."""
+        mid, half = range_middle(lim.lower, lim.upper)
+        q = np.asarray(q, float)
+        inner = half * (1.0 - POSITION_MARGIN)
+        stop = np.isfinite(half) & (np.abs(q - mid) >= inner)
+        if np.any(stop):
+            lbx[lay.node[node, :n][stop]] = ubx[lay.node[node, :n][stop]] = (
+                np.clip(q, mid - inner, mid + inner)[stop] / sc.q[stop])
+            lbx[lay.node[node, n:2 * n][stop]] = ubx[lay.node[node, n:2 * n][stop]] = 0.0
+
     start = problem.start
     fix(0, start.positions, rest if start.velocities is None else start.velocities,
         end_acceleration(start))
@@ -175,6 +192,8 @@ def numeric_nlp(problem: Problem, built: BuiltNLP, *, factors: PointFactors,
         if isinstance(target, JointTarget):
             v = target.velocities
             fix(node, target.positions, rest if v is None and is_goal else v, qdd)
+            if v is None and not is_goal:
+                fix_at_stops(node, target.positions)
         elif is_goal:
             fix(node, qd=rest, qdd=qdd)
 

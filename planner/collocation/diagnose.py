@@ -56,15 +56,31 @@ IK_REACHED = 1e-6  # an IK residual below this [m, plus the axis error] reaches 
 
 
 def ik_reaches(problem: Problem, target: ToolTarget, reference: np.ndarray
-               ) -> tuple[bool, float]:
+               ) -> tuple[bool, float, np.ndarray]:
     """Whether inverse kinematics alone, within the joint ranges, reaches ``target``
-    (from ``reference`` and seeded starts), and its residual [m, plus the axis error]."""
+    (from ``reference`` and seeded starts), its residual [m, plus the axis error] and
+    its joint positions, shape (n,)."""
     from planner.collocation.ik import solve_ik
 
     lim = problem.limits
-    _, err = solve_ik(problem.robot, target, np.clip(reference, lim.lower, lim.upper),
+    q, err = solve_ik(problem.robot, target, np.clip(reference, lim.lower, lim.upper),
                       lim.lower, lim.upper, tries=12)
-    return err < IK_REACHED, err
+    return err < IK_REACHED, err, np.asarray(q, float)
+
+
+def within_margin(problem: Problem, q: np.ndarray) -> str:
+    """The pair (``'link 3 d4 with link 0 post'``) closest to collision at ``q`` when it
+    is within the clearance margin (obstacles and self-collision alike), else ''."""
+    from planner.geometry import problem_clearances  # the geometry sits above
+
+    clear = problem_clearances(problem, exact=True)
+    if clear is None or clear.size == 0:
+        return ""
+    values = clear(q)
+    i = int(np.argmin(values))
+    if values[i] >= problem.clearance:
+        return ""
+    return clear.pairs[i].name.replace(" vs ", " with ")
 
 
 def reach_sentence(problem: Problem, target: ToolTarget, which: str, q: np.ndarray,
@@ -75,11 +91,17 @@ def reach_sentence(problem: Problem, target: ToolTarget, which: str, q: np.ndarr
     where = (f"the tool target of the {which} at {np.round(target.position, 4).tolist()} m"
              + ("" if target.axis is None else
                 f" with axis {np.round(target.axis, 4).tolist()}"))
-    reached, err = ik_reaches(problem, target, q)
+    reached, err, ik = ik_reaches(problem, target, q)
     if not reached:
         unit = "m" if target.axis is None else "m, plus the axis error"
         return (f"{where} {OUT_OF_REACH}: inverse kinematics gets no closer than "
                 f"{err:.3g} ({unit})")
+    pair = within_margin(problem, ik)
+    if pair:
+        return (f"{where} is reached by inverse kinematics within the joint ranges, but "
+                f"at a configuration that puts {pair} within the clearance margin; the "
+                f"solver did not converge to a clear motion that ends there (closest "
+                f"{dist:.3g} m)")
     return (f"{where} is reachable (inverse kinematics reaches it within the joint ranges), "
             f"but the solver did not converge to a motion that ends there (closest "
             f"{dist:.3g} m)")

@@ -130,7 +130,7 @@ def structure_of(problem: Problem) -> st.StageStructure:
     """The stage-form structure of ``problem``."""
     from planner.collocation.nlp.clearance import KINDS
     from planner.constraints import active
-    from planner.geometry import obstacle_kind
+    from planner.geometry import keeps_links_apart, obstacle_kind
 
     kind = problem.objective.kind
     model = problem.robot.model
@@ -146,7 +146,8 @@ def structure_of(problem: Problem) -> st.StageStructure:
                                   for t in (problem.start, problem.goal)),
         constraints=active(problem, every=True),  # the limits, then the tool goal, clearance
         obstacle_kinds=tuple((k, kinds.count(k)) for k in KINDS if k in kinds),
-        clearance_between=bool(setting(problem, "clearance_between_points")))
+        clearance_between=bool(setting(problem, "clearance_between_points")),
+        self_collision=keeps_links_apart(problem))
 
 
 def end_acceleration(problem: Problem, target) -> np.ndarray | None:

@@ -109,6 +109,8 @@ class StageStructure:
             :attr:`planner.collocation.nlp.structure.Structure.obstacle_kinds`
             (trapezoidal only; their numbers are parameters).
         clearance_between: whether the clearance bound between nodes is a constraint.
+        self_collision: whether the model's self-collision pairs have clearance rows, as
+            :attr:`planner.collocation.nlp.structure.Structure.self_collision`.
     """
 
     model: RobotModel
@@ -123,6 +125,7 @@ class StageStructure:
     constraints: tuple = ()
     obstacle_kinds: tuple[tuple[str, int], ...] = ()
     clearance_between: bool = True
+    self_collision: bool = False
 
 
 @dataclass(eq=False)
@@ -227,7 +230,7 @@ def build(structure: StageStructure) -> StageNLP:
     model, N, scheme = structure.model, structure.N, structure.scheme
     trapezoidal = scheme == "trapezoidal"
     if not trapezoidal and (structure.constraints or structure.obstacle_kinds
-                            or structure.goal != "joint"):
+                            or structure.self_collision or structure.goal != "joint"):
         raise ValueError("the stage form has constraint, clearance and tool-target rows "
                          "for the trapezoidal scheme only")
     robot = Robot(model)

@@ -66,7 +66,12 @@ class ClearanceLimit(Constraint):
         return clear is not None and clear.size > 0
 
     def applies_to(self, problem) -> bool:
-        return bool(problem.obstacles)
+        """With obstacles kept, or with self-collision pairs to keep apart
+        (:func:`~planner.geometry.model_shapes.keeps_links_apart`: any obstacle given,
+        even every one out of reach)."""
+        from planner.geometry.model_shapes import keeps_links_apart  # geometry sits above
+
+        return bool(problem.obstacles) or keeps_links_apart(problem)
 
     def items(self, ctx) -> tuple[str, ...]:
         return _clearances(ctx).names

@@ -36,7 +36,13 @@ from planner.geometry.distance import (
     signed_distance,
     smoothing_gap,
 )
-from planner.geometry.model_shapes import model_geometry, model_link_shapes, problem_clearances
+from planner.geometry.model_shapes import (
+    has_self_pairs,
+    keeps_links_apart,
+    model_geometry,
+    model_link_shapes,
+    problem_clearances,
+)
 from planner.geometry.rrt import PathSearchResult, find_path, segment_is_free
 from planner.geometry.shapes import (
     Box,
@@ -84,7 +90,9 @@ __all__ = [
     "default_link_shapes",
     "derived_link_radii",
     "find_path",
+    "has_self_pairs",
     "interval_clearance_bound",
+    "keeps_links_apart",
     "link_segments_expr",
     "link_sphere",
     "max_point_speed",

@@ -4,8 +4,9 @@
 capsules: the DH skeleton's default capsules (:func:`default_link_shapes`) with the
 model's radius and per-link radii, except on links whose joint lists its own shapes.
 :func:`problem_clearances` is the one :class:`Clearances` of a problem's robot and
-obstacles, built once per (model, obstacles) in this process and shared by the
-collocation, the retiming, the check between points and the report.
+obstacles (and of its self-collision pairs: :func:`keeps_links_apart`), built once per
+(model, obstacles) in this process and shared by the collocation, the retiming, the
+check between points and the report.
 """
 
 from __future__ import annotations
@@ -30,15 +31,17 @@ def model_link_shapes(model: RobotModel) -> tuple[LinkCapsule, ...]:
 
 
 def problem_clearances(problem, *, exact: bool = False) -> Clearances | None:
-    """The clearances of ``problem`` (its obstacles and the self-collision pairs), or None
-    when it has no obstacles (then nothing is avoided, self-collision included).
+    """The clearances of ``problem``: its obstacles, then the model's self-collision
+    pairs when the problem keeps them apart (:func:`keeps_links_apart`: with any
+    obstacle given, even every one out of reach); None when it has neither (then
+    nothing is avoided).
 
     ``exact``: by the exact distances (no smoothing: what the check between points
     measures) instead of the smoothed ones the solvers use (up to
     :func:`~planner.geometry.distance.smoothing_gap` lower)."""
-    if not problem.obstacles:
-        return None
     model = problem.robot.model
+    if not problem.obstacles and not keeps_links_apart(problem):
+        return None
     key = (model, tuple(problem.obstacles), exact)
     return _CLEARANCES.get_or_make(key, lambda: Clearances(
         problem.robot, problem.obstacles, model_link_shapes(model),
@@ -53,4 +56,20 @@ def model_geometry(model: RobotModel) -> LinkGeometry:
         model, model_link_shapes(model), allowed_pairs=model.collision.allowed_pairs))
 
 
-__all__ = ["model_geometry", "model_link_shapes", "problem_clearances"]
+def has_self_pairs(model: RobotModel) -> bool:
+    """Whether ``model`` has pairs of link shapes to keep apart (self-collision): shapes
+    of non-adjacent links, not in its allowed pairs."""
+    return bool(model_geometry(model).self_pairs)
+
+
+def keeps_links_apart(problem) -> bool:
+    """Whether ``problem`` keeps its model's self-collision pairs apart: when the model
+    has such pairs and the scenario gives any obstacle, whether or not one is within
+    reach (``far_obstacles``: the pairs do not ride on the obstacles kept). Without any
+    obstacle the links are not checked against each other, as the docs say."""
+    given = bool(problem.obstacles) or bool(getattr(problem, "far_obstacles", ()))
+    return given and has_self_pairs(problem.robot.model)
+
+
+__all__ = ["has_self_pairs", "keeps_links_apart", "model_geometry", "model_link_shapes",
+           "problem_clearances"]

@@ -176,15 +176,14 @@ def evaluated_kernels(model, scheme_name: str, kind: str) -> tuple[ca.Function, 
 
 def clearance_groups(structure) -> list[tuple[str, int]]:
     """(kind, copies) of the clearance kernels of ``structure``: its obstacle kinds with
-    their counts, then (SELF, 1) when the model has self pairs; empty without obstacles
-    or without anything to check."""
+    their counts, then (SELF, 1) when its self pairs have rows
+    (``structure.self_collision``: with any obstacle given, even every one out of
+    reach); empty with nothing to check."""
     from planner.geometry import model_geometry
 
-    if not structure.obstacle_kinds:
-        return []
     geo = model_geometry(structure.model)
     groups = [(k, c) for k, c in structure.obstacle_kinds if geo.moving]
-    if geo.self_pairs:
+    if structure.self_collision and geo.self_pairs:
         groups.append((SELF, 1))
     return groups
 

@@ -15,7 +15,10 @@ cores. A kernel whose C code is long (:data:`QUICK_SOURCE`) is first compiled wi
 optimisation (``-O0``, about six times faster to compile, its derivatives two to three
 times slower to evaluate), which the plan uses at once; the optimised library is then
 compiled by a detached compiler process that replaces the quick one in the cache when it
-is done, for the plans after it. A library's file name is a hash of everything its code
+is done, for the plans after it (at most :data:`OPTIMISE_SLOTS` of them at once per
+process, the others queued; each reaped as soon as it ends; those still queued when the
+process exits are handed to one detached process that compiles them in turn, so the
+exit never waits). A library's file name is a hash of everything its code
 depends on: the model's numbers, the scheme, the kernel, the source of the modules that
 write the kernels, CasADi's version and the compiler flags. When no compiler works, or with
 ``PLANNER_NO_COMPILE=1``, the NLP evaluates the same functions in CasADi's virtual
@@ -24,13 +27,17 @@ machine instead (slower, same numbers).
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import dataclasses
 import hashlib
 import os
+import shlex
 import shutil
 import subprocess
 import tempfile
+import threading
+from collections import deque
 from collections.abc import Callable
 from pathlib import Path
 
@@ -217,25 +224,109 @@ def _compile_many(jobs: list[tuple[list[ca.Function], Path]]) -> None:
             _optimise_later(compiler, src, target)
 
 
+# The detached optimising compilers: at most OPTIMISE_SLOTS run at once (each takes a
+# core for seconds, beside the plan that started it); the others wait in turn.
+OPTIMISE_SLOTS = 1
+_OPTIMISE = ('out=$1; part=$2; quick=$3; src=$4; shift 4; '
+             '"$@" && mv -f "$part" "$out" && rm -f "$quick"; rm -f "$src" "$part"')
+_RUNNING: dict[int, Path] = {}  # process id -> its copy of the source (gone when done)
+_WAITING: deque[tuple[list[str], Path]] = deque()  # (arguments, source copy), in turn
+_LOCK = threading.Lock()
+
+
 def _optimise_later(compiler: str, source: Path, target: Path) -> None:
-    """Start a detached compiler process that builds the optimised library ``target`` from
-    a copy of ``source`` and then replaces the quick one (atomically, as :func:`_finish`;
-    a process that loaded the quick one keeps it). It outlives this process if need be,
-    and signals to the planner's process group do not reach it; on any failure it leaves
-    the quick library, which later processes keep using."""
+    """Have a detached compiler process build the optimised library ``target`` from a
+    copy of ``source`` and then replace the quick one (atomically, as :func:`_finish`; a
+    process that loaded the quick one keeps it): started now if fewer than
+    :data:`OPTIMISE_SLOTS` run, else when one ends. It outlives this process if need
+    be, and signals to the planner's process group do not reach it; on any failure it
+    leaves the quick library, which later processes keep using."""
     folder = target.parent
     fd, name = tempfile.mkstemp(prefix=f".{target.stem}-", suffix=".c", dir=folder)
     os.close(fd)
     src = Path(name)
     shutil.copyfile(source, src)
     lib = src.with_suffix(".so.part")
-    quick = quick_path(target)
-    script = ('out=$1; part=$2; quick=$3; src=$4; shift 4; '
-              '"$@" && mv -f "$part" "$out" && rm -f "$quick"; rm -f "$src" "$part"')
-    subprocess.Popen(["sh", "-c", script, "sh", str(target), str(lib), str(quick), str(src),
-                      compiler, *FLAGS, str(src), "-o", str(lib)],
-                     stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                     stderr=subprocess.DEVNULL, start_new_session=True)
+    args = ["sh", "-c", _OPTIMISE, "sh", str(target), str(lib), str(quick_path(target)),
+            str(src), compiler, *FLAGS, str(src), "-o", str(lib)]
+    with _LOCK:
+        _WAITING.append((args, src))
+    _start_waiting()
+
+
+def optimising() -> int:
+    """How many detached optimising compilers of this process run now (ended ones are
+    reaped as they end)."""
+    with _LOCK:
+        return len(_RUNNING)
+
+
+def _start_waiting() -> None:
+    """Start waiting compilers while fewer than OPTIMISE_SLOTS run; each gets a daemon
+    thread that reaps it as soon as it ends (no zombie is left) and starts the next."""
+    with _LOCK:
+        while _WAITING and len(_RUNNING) < OPTIMISE_SLOTS:
+            args, src = _WAITING.popleft()
+            try:
+                pid = _spawn_detached(args)
+            except OSError:
+                with contextlib.suppress(OSError):
+                    src.unlink()  # the quick library stays in use
+                continue
+            _RUNNING[pid] = src
+            threading.Thread(target=_reap, args=(pid,), daemon=True,
+                             name=f"planner-optimise-{pid}").start()
+
+
+def _spawn_detached(args: list[str]) -> int:
+    """Start ``args`` in a session of its own with no terminal input or output; its
+    process id. (Not a ``subprocess.Popen``: nothing waits for it at this process's
+    exit, and :func:`_reap` collects its status.)"""
+    devnull = os.devnull
+    actions = [(os.POSIX_SPAWN_OPEN, 0, devnull, os.O_RDONLY, 0),
+               (os.POSIX_SPAWN_OPEN, 1, devnull, os.O_WRONLY, 0),
+               (os.POSIX_SPAWN_OPEN, 2, devnull, os.O_WRONLY, 0)]
+    try:
+        return os.posix_spawnp(args[0], args, os.environ, file_actions=actions, setsid=True)
+    except NotImplementedError:  # no setsid in this C library: a process group of its own
+        return os.posix_spawnp(args[0], args, os.environ, file_actions=actions, setpgroup=0)
+
+
+def _reap(pid: int) -> None:
+    with contextlib.suppress(ChildProcessError):
+        os.waitpid(pid, 0)
+    with _LOCK:
+        _RUNNING.pop(pid, None)
+    _start_waiting()
+
+
+def _forget_parents() -> None:
+    """In a forked child: the parent's compilers, running or queued, are the parent's
+    (and the lock, if a thread of the parent held it at the fork, is free again: the
+    way the standard library renews its own locks in a child)."""
+    if hasattr(_LOCK, "_at_fork_reinit"):
+        _LOCK._at_fork_reinit()
+    _RUNNING.clear()
+    _WAITING.clear()
+
+
+os.register_at_fork(after_in_child=_forget_parents)
+
+
+@atexit.register
+def _hand_over_waiting() -> None:
+    """At exit, without waiting: the compilers still queued go to one detached process
+    that runs them in turn once those running now are done (their source copies gone)."""
+    with _LOCK:
+        if not _WAITING:
+            return
+        running = [str(src) for src in _RUNNING.values()]
+        jobs = list(_WAITING)
+        _WAITING.clear()
+    waits = "".join(f"while [ -e {shlex.quote(f)} ]; do sleep 1; done; " for f in running)
+    chain = waits + "; ".join(shlex.join(args) for args, _ in jobs)
+    with contextlib.suppress(OSError):
+        _spawn_detached(["sh", "-c", chain])
 
 
 def _finish(job: tuple[subprocess.Popen, Path, Path]) -> None:

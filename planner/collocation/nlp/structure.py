@@ -44,6 +44,9 @@ class Structure:
         obstacle_kinds: (kind, count) of the obstacles, in the order of
             :data:`planner.collocation.nlp.clearance.KINDS` (empty: none); the obstacles'
             numbers are parameters, set per solve.
+        self_collision: whether the model's self-collision pairs have clearance rows
+            (:func:`planner.geometry.keeps_links_apart`: the model has such pairs and
+            the scenario gives an obstacle, kept or out of reach).
         clearance_between: whether the clearance bound between points is a constraint.
         constraints: the constraints of :mod:`planner.constraints` the problem sets,
             each laying out its own rows (:mod:`planner.collocation.nlp.constraints`):
@@ -61,6 +64,7 @@ class Structure:
     obstacle_kinds: tuple[tuple[str, int], ...] = ()
     clearance_between: bool = True
     constraints: tuple = ()
+    self_collision: bool = False
 
     @property
     def intervals(self) -> int:
@@ -87,7 +91,7 @@ def structure_of(problem: Problem) -> Structure:
     """The structure of ``problem`` (its settings: :mod:`planner.collocation.settings`)."""
     from planner.collocation.nlp.clearance import KINDS
     from planner.constraints import active
-    from planner.geometry import obstacle_kind  # geometry sits above
+    from planner.geometry import keeps_links_apart, obstacle_kind  # geometry sits above
 
     targets = tuple(target_kind(t) for t in (*problem.via, problem.goal))
     kind = problem.objective.kind
@@ -104,6 +108,7 @@ def structure_of(problem: Problem) -> Structure:
         obstacle_kinds=counts,
         clearance_between=bool(setting(problem, "clearance_between_points")),
         constraints=transcribed(active(problem, every=True)),
+        self_collision=keeps_links_apart(problem),
     )
 
 
