@@ -80,6 +80,13 @@ def test_one_case_waits_queued_beyond_the_workers_and_spare_runs_once(monkeypatc
     assert state["most"] == 3 and state["out"] == 0 and state["spare"] == 1
 
 
+def run_python(code: str) -> None:
+    """Run ``code`` in a fresh interpreter from the project's root; it must succeed."""
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          cwd=ROOT, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+
+
 def test_a_worker_imports_what_every_case_needs_at_its_start():
     code = ("import sys\n"
             "from planner.sweeps.worker import ignore_interrupts, warm_up\n"
@@ -87,9 +94,7 @@ def test_a_worker_imports_what_every_case_needs_at_its_start():
             "assert {'planner.planning', 'scipy.interpolate', 'scipy.integrate'}"
             " <= set(sys.modules)\n"
             "import os; assert warm_up() == os.getpid()\n")
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          cwd=ROOT, timeout=300)
-    assert proc.returncode == 0, proc.stderr
+    run_python(code)
     assert warm_up() > 0
 
 
@@ -118,6 +123,4 @@ def test_a_case_whose_files_are_not_kept_computes_no_baseline(tmp_path):
             "meta = json.loads(kept.files['trajectory.json'])['meta']\n"
             "assert meta['baseline']['duration'] > 0 and 'toppra' in sys.modules\n"
             "assert kept.row['duration'] == row['duration']\n")
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          cwd=ROOT, timeout=300)
-    assert proc.returncode == 0, proc.stderr
+    run_python(code)
