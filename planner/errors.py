@@ -60,3 +60,14 @@ class NoSolutionError(PlannerError):
         self.reason = reason
         self.result = result
         super().__init__(reason)
+
+
+def distinct_figures(value: float, reference: float) -> tuple[str, str]:
+    """``value`` and ``reference`` with 4 significant figures, or with as many more as
+    it takes for a differing pair to read differently (the shortest exact form at most):
+    ``0.004999999 m`` against ``0.005 m``, not ``0.005`` against ``0.005``."""
+    for digits in range(4, 18):
+        a, b = f"{value:.{digits}g}", f"{reference:.{digits}g}"
+        if a != b or value == reference:
+            return a, b
+    return repr(value), repr(reference)

@@ -95,6 +95,7 @@ NOT_CACHES = {
     ("collocation/nlp/compiled.py", "_WAITING"): "the optimising compilers waiting to run",
     ("collocation/ipopt.py", "_LOG_DIR"): "the IPOPT log folder: made once, removed at exit",
     ("sweeps/worker.py", "_PRIVATE"): "the worker's folder: made once, removed at exit",
+    ("quick_exit.py", "_REGISTERED"): "whether the exit's freeze is registered: once",
 }
 CONTAINERS = {"dict", "list", "set", "OrderedDict", "defaultdict", "deque"}
 MUTATORS = {"append", "appendleft", "extend", "insert", "add", "update", "setdefault",

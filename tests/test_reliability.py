@@ -19,9 +19,9 @@ from test_obstacles import link_capsules
 
 import planner
 from planner.cli import main
+from planner.errors import distinct_figures
 from planner.geometry import Capsule, HalfSpace, Sphere, model_geometry, model_link_shapes
 from planner.geometry.reach import MAX_OBSTACLES, arm_reach
-from planner.io.scenario import distinct_figures
 from planner.io.yaml_reader import MAX_LIST_LENGTH
 from planner.sweeps import read_sweep
 from planner.sweeps.progress import Counts, SweepProgress

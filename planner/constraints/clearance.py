@@ -191,7 +191,7 @@ class ClearanceLimit(Constraint):
         summary = motion_clearance(result.problem, result.trajectory)
         if summary is None:
             return ["", "clearance:", *left_out] if far else []
-        from planner.io.scenario import distinct_figures
+        from planner.errors import distinct_figures
 
         out = ["", f"clearance (margin {summary.margin:g} m, smallest over the motion):"]
         margin_mm = summary.margin * 1000

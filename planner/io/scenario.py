@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from planner.errors import InputError
+from planner.errors import InputError, distinct_figures
 from planner.geometry import model_geometry, obstacle_from_mapping, problem_clearances
 from planner.geometry.reach import MAX_OBSTACLES, reachable, static_intersections
 from planner.io.model_file import checked_robot, load_model, read_payload
@@ -353,17 +353,6 @@ def _check_points_free(root: Reader, problem: Problem) -> None:
             shown, margin = distinct_figures(value, problem.clearance)
             reader.error(f"the {label} is {what}: {name.replace(' vs ', ' with ')} "
                          f"(clearance {shown} m, margin {margin} m)", "positions")
-
-
-def distinct_figures(value: float, reference: float) -> tuple[str, str]:
-    """``value`` and ``reference`` with 4 significant figures, or with as many more as
-    it takes for a differing pair to read differently (the shortest exact form at most):
-    ``0.004999999 m`` against ``0.005 m``, not ``0.005`` against ``0.005``."""
-    for digits in range(4, 18):
-        a, b = f"{value:.{digits}g}", f"{reference:.{digits}g}"
-        if a != b or value == reference:
-            return a, b
-    return repr(value), repr(reference)
 
 
 __all__ = ["is_scenario", "load_scenario", "read_scenario", "with_options"]
