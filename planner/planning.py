@@ -66,7 +66,8 @@ def plan(problem: Problem | str | os.PathLike, *,
     result = _plan(problem, progress, end, baseline)
     if warm_from is not None and end is None:
         result.notes.append("start: the result given as warm_from holds no solver end (a "
-                            "failed plan, another method or solver); solved from the guess")
+                            "failed plan, a plan around obstacles, method retime or "
+                            "FATROP); solved from the guess")
     model_notes = [n for n in problem.robot.model.notes if n not in result.notes]
     result.notes = [*model_notes, *result.notes]  # what the model's reader could not honour
     return result
