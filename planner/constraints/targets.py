@@ -89,11 +89,10 @@ class ToolTargets(Constraint):
         for i, target in enumerate(_targets(problem)):
             if not isinstance(target, ToolTarget):
                 continue
-            if target.axis is not None:
-                ubg[lay.rows_target[i][-1]] = np.inf  # along the target, not against it
             idx = lay.p_target[i]
             p[idx[:3]] = target.position
             if target.axis is not None:
+                ubg[lay.rows_target[i][-1]] = np.inf  # along the target, not against it
                 p[idx[3:]] = axis_frame(target.axis)
 
     def tighten(self, problem, factors, check, margin, midpoints):
