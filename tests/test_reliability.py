@@ -453,8 +453,8 @@ def test_reading_a_sweep_shows_its_progress():
 
 
 def test_a_sweep_whose_cases_fail_still_exits_0(tmp_path, capsys):
-    """docs/sweep-format.md and DESIGN.md: exit 0 when the sweep ran, a failed case being
-    a row of the table."""
+    """docs/sweep-format.md: exit 0 when the sweep ran, a failed case being a row of the
+    table."""
     path = sweep_file(tmp_path, "  goal: [{tool_position: [3.0, 0.0, 0.4]}, "
                                 "{tool_position: [0.0, 3.0, 0.4]}]\n")
     status, _, err = run(["sweep", path, "--out", tmp_path / "out", "--workers", "1", "-q"],
