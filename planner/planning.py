@@ -100,7 +100,7 @@ def _plan(problem: Problem, progress: Callable[[dict], None] | None,
         if hint and "gravity" not in result.message:
             result.message = f"{result.message.rstrip('.')}; {hint}"
         return result
-    if baseline and problem.method == "collocation" and problem.objective.kind == "minimum_time":
+    if baseline and wants_baseline(problem):
         started = time.perf_counter()
         result.baseline = compute_baseline(result)
         result.baseline["time"] = time.perf_counter() - started  # wall time [s]
@@ -146,6 +146,12 @@ def duration_hint(problem: Problem, solve: Method,
     return ""
 
 
+def wants_baseline(problem: Problem) -> bool:
+    """Whether a successful plan of ``problem`` gets the baseline: minimum-time
+    collocation plans."""
+    return problem.method == "collocation" and problem.objective.kind == "minimum_time"
+
+
 def compute_baseline(result: PlanResult) -> dict[str, Any]:
     """TOPPRA's minimum time along the straight joint line from the start to the planned
     final positions, under the same limits (the tool's speed and tilt included).
@@ -156,19 +162,37 @@ def compute_baseline(result: PlanResult) -> dict[str, Any]:
         when the baseline could not be computed, 'error'; 'note' when it is not a
         like-for-like comparison (via points, moving ends).
     """
-    problem = result.problem
+    out = straight_line_baseline(result.problem, planned_final(result))
+    with_ratio(out, result)
+    return out
+
+
+def planned_final(result: PlanResult) -> np.ndarray:
+    """The final positions the baseline runs to: the plan's, within the joint ranges."""
+    traj, limits = result.trajectory, result.problem.limits
+    # the solver meets a bound to its tolerance: a goal on a joint bound may end 1e-11
+    # outside it, which the retiming (rightly) refuses as a waypoint
+    return np.clip(traj.evaluate(traj.duration).q[0], limits.lower, limits.upper)
+
+
+def with_ratio(baseline: dict[str, Any], result: PlanResult) -> None:
+    """Set ``baseline['ratio']``, planned / baseline duration, where both are known."""
+    d = baseline.get("duration")
+    if d is not None:
+        baseline["ratio"] = result.trajectory.duration / d if d > 0 else None
+
+
+def straight_line_baseline(problem: Problem, q_final: np.ndarray) -> dict[str, Any]:
+    """The baseline of :func:`compute_baseline` from ``problem``'s start to ``q_final``,
+    its 'ratio' still None (it needs the plan: :func:`with_ratio`)."""
     out: dict[str, Any] = {"method": BASELINE_METHOD, "duration": None, "ratio": None}
     if not (reached_at_rest(problem.start) and reached_at_rest(problem.goal)):
         out["error"] = "the start or goal is not at rest; the baseline runs from rest to rest"
         return out
     if problem.via:
         out["note"] = "the straight line skips the via points"
-    traj = result.trajectory
     limits = problem.limits
     q_start = np.asarray(problem.start.positions, float)
-    # the solver meets a bound to its tolerance: a goal on a joint bound may end 1e-11
-    # outside it, which the retiming (rightly) refuses as a waypoint
-    q_final = np.clip(traj.evaluate(traj.duration).q[0], limits.lower, limits.upper)
     if np.allclose(q_final, q_start, rtol=0, atol=1e-9):
         out["error"] = "the plan ends where it starts: there is no straight line to time"
         return out
@@ -183,9 +207,7 @@ def compute_baseline(result: PlanResult) -> dict[str, Any]:
     if not base.success or base.trajectory is None:
         out["error"] = base.message or str(base.status)
         return out
-    d = base.trajectory.duration
-    out["duration"] = d
-    out["ratio"] = traj.duration / d if d > 0 else None
+    out["duration"] = base.trajectory.duration
     return out
 
 
@@ -220,5 +242,6 @@ def gravity_hint(problem: Problem) -> str:
     return f"{overloads[0]} (effort_scale too low?)" if overloads else ""
 
 
-__all__ = ["METHODS", "compute_baseline", "gravity_hint", "plan", "reach_failure",
+__all__ = ["METHODS", "compute_baseline", "planned_final", "straight_line_baseline",
+           "wants_baseline", "with_ratio", "gravity_hint", "plan", "reach_failure",
            "reach_radius"]

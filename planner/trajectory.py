@@ -14,10 +14,11 @@ import numpy as np
 
 from planner.check import PER_INTERVAL, LimitUsage, check_trajectory, compute_limit_usage
 from planner.limits import Limits
+from planner.piecewise import Piecewise
 from planner.robot import Robot
 from planner.samples import Samples
 
-if TYPE_CHECKING:  # scipy.interpolate is imported where a PPoly is made
+if TYPE_CHECKING:
     from scipy.interpolate import PPoly
 
 
@@ -26,8 +27,9 @@ class Trajectory:
 
     Args:
         robot: the robot whose inverse dynamics gives the efforts.
-        q, qd, qdd: piecewise polynomials (scipy PPoly, vector-valued of size n) over the
-            same breakpoints; qd and qdd are those of the method's interpolant (the exact
+        q, qd, qdd: piecewise polynomials (:class:`~planner.piecewise.Piecewise` or
+            scipy's PPoly, vector-valued of size n) over the same breakpoints; qd and
+            qdd are those of the method's interpolant (the exact
             derivatives of q when the method's interpolant is consistent).
         scheme: a label of the interpolant ('hermite_simpson', 'trapezoidal', 'quintic').
         node_times: the times of the method's nodes (collocation knots, TOPPRA
@@ -41,9 +43,9 @@ class Trajectory:
     def __init__(
         self,
         robot: Robot,
-        q: PPoly,
-        qd: PPoly,
-        qdd: PPoly,
+        q: Piecewise | PPoly,
+        qd: Piecewise | PPoly,
+        qdd: Piecewise | PPoly,
         *,
         scheme: str,
         node_times: np.ndarray | None = None,
@@ -75,9 +77,7 @@ class Trajectory:
         c4 = (-15 * dq + 7 * dv * h - da * h**2) / h**4
         c5 = (6 * dq - 3 * dv * h + da * h**2 / 2) / h**5
         coeffs = np.stack([c5, c4, c3, c2, c1, c0])  # (6, K, n), highest power first
-        from scipy.interpolate import PPoly
-
-        pq = PPoly(coeffs, t)
+        pq = Piecewise(coeffs, t)
         return cls(robot, pq, pq.derivative(1), pq.derivative(2), scheme=scheme,
                    node_times=node_times)
 

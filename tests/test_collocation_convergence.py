@@ -17,6 +17,7 @@ from collocation_cases import Q_GOAL, Q_START, reference_problem
 from planner.collocation import solve, verify
 from planner.collocation.schemes import get_scheme
 from planner.collocation.solution import Solution
+from planner.ode import Integration
 from planner.problem import CollocationOptions
 from planner.retime import straight_line
 
@@ -73,8 +74,9 @@ def test_integration_error_is_small_and_falls_with_the_mesh(sweep, model):
 
 
 def test_integration_error_does_not_depend_on_the_integrator(sweep, monkeypatch):
-    """The local integration error with DOP853 (the default) and with an implicit
-    Radau method at tighter tolerances agree to far below the error itself."""
+    """The local integration error with the planner's own extrapolation integrator (the
+    default) and with scipy's implicit Radau method and its explicit DOP853, at tighter
+    tolerances, agree to far below the error itself."""
     r = sweep["chula2_no_accel_limits", "hermite_simpson", 50]
     traj, scheme = r.trajectory, get_scheme("hermite_simpson")
     t = traj.node_times
@@ -83,17 +85,20 @@ def test_integration_error_does_not_depend_on_the_integrator(sweep, monkeypatch)
     sol = Solution(np.array([traj.duration]), t, t_mid, nodes.q, nodes.qd, nodes.qdd,
                    mids.q, mids.qd, mids.qdd)
     base = verify.integration_error(r.problem.robot, scheme, sol)
-    real = verify.solve_ivp
-
-    def radau(fun, span, y0, **kw):
-        return real(fun, span, y0, **dict(kw, method="Radau", rtol=1e-12, atol=1e-13))
-
-    monkeypatch.setattr(verify, "solve_ivp", radau)
-    other = verify.integration_error(r.problem.robot, scheme, sol)
     assert base["position"] == pytest.approx(r.verification["max_integration_error"],
                                              rel=1e-6)
-    for key in ("position", "velocity"):
-        assert abs(base[key] - other[key]) < 1e-3 * base[key], key
+    from scipy.integrate import solve_ivp
+
+    for method, rtol, atol in (("Radau", 1e-12, 1e-13), ("DOP853", 1e-12, 1e-13)):
+        def scipy_integrate(fun, span, y0, *, rtol=rtol, atol=atol, method=method, **_):
+            out = solve_ivp(fun, span, y0, method=method, rtol=rtol, atol=atol)
+            return Integration(out.y[:, -1], out.success, out.message, out.nfev,
+                               len(out.t) - 1)
+
+        monkeypatch.setattr(verify, "integrate", scipy_integrate)
+        other = verify.integration_error(r.problem.robot, scheme, sol)
+        for key in ("position", "velocity"):
+            assert abs(base[key] - other[key]) < 1e-5 * base[key], (method, key)
 
 
 @pytest.mark.parametrize("model, scheme, kinds", [

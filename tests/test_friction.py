@@ -122,8 +122,8 @@ def test_the_integration_check_stops_at_its_step_and_time_limits(elbow):
     solve = CollocationSolve(problem)
     solve.run_mesh()
     scheme, sol = solve.built.kernels.scheme, solve.attempts[-1].solution
-    out = verify.integration_error(elbow, scheme, sol, max_steps=3)
-    assert not out["success"] and "limit of 3 steps" in out["reason"]
+    out = verify.integration_error(elbow, scheme, sol, max_evaluations=3)
+    assert not out["success"] and "limit of 3 evaluations" in out["reason"]
     assert out["relative"] == np.inf
     t0 = time.perf_counter()
     out = verify.integration_error(elbow, scheme, sol, max_wall=0.0)
@@ -135,7 +135,7 @@ def test_a_stopped_integration_check_fails_the_plan_with_its_reason(elbow, monke
     from planner.collocation import method
 
     def stopped(*args, **kw):
-        return verify.integration_error(*args, **dict(kw, max_steps=1))
+        return verify.integration_error(*args, **dict(kw, max_evaluations=1))
 
     monkeypatch.setattr(method, "integration_error", stopped)
     problem = Problem(elbow, JointTarget(START), JointTarget(GOAL),
@@ -143,5 +143,5 @@ def test_a_stopped_integration_check_fails_the_plan_with_its_reason(elbow, monke
                                                       mesh_rounds=0))
     r = planner.plan(problem)
     assert not r.success and r.status == "inaccurate"
-    assert "the accuracy could not be verified" in r.message and "steps" in r.message
+    assert "the accuracy could not be verified" in r.message and "evaluations" in r.message
     assert r.verification["checks"]["accuracy"] == "fail"

@@ -76,14 +76,19 @@ def test_import_planner_leaves_out_the_sweeps_and_they_still_resolve():
     assert modules_after("import planner", ("planner.sweeps", "multiprocessing")) == []
 
 
-def test_plan_imports_only_its_own_command_and_no_numpy_test_tools(tmp_path):
+def test_plan_imports_only_its_own_command_and_no_scipy(tmp_path):
+    """A plan needs no scipy: its piecewise polynomials and the verification's integrator
+    are numpy's, and the TOPPRA baseline (toppra and scipy) is computed in a forked
+    child; the file still has the baseline."""
     code = ("from planner.cli import main\n"
             f"assert main(['plan', 'scenarios/reference.yaml', '--out', {str(tmp_path)!r}, "
             "'-q', '--no-report', '--no-animation']) == 0\n")
     others = ("planner.cli.sweep", "planner.cli.view", "planner.cli.check", "planner.sweeps",
-              "numpy.testing", "numpy.f2py", "matplotlib", "meshcat")
-    assert modules_after(code, others + ("planner.cli.plan", "scipy.interpolate")) == [
-        "planner.cli.plan", "scipy.interpolate"]
+              "numpy.testing", "numpy.f2py", "matplotlib", "meshcat", "scipy",
+              "scipy.interpolate", "scipy.integrate", "toppra")
+    assert modules_after(code, others + ("planner.cli.plan",)) == ["planner.cli.plan"]
+    meta = json.loads((tmp_path / "trajectory.json").read_text())["meta"]
+    assert meta["baseline"]["duration"] > 0 and meta["baseline"]["background_time"] > 0
 
 
 def test_scipy_without_numpy_test_tools_and_they_still_import():
@@ -131,6 +136,6 @@ def test_plan_writes_the_animation_itself_while_its_child_draws_the_figure(tmp_p
     code = ("from planner.cli import main\n"
             f"assert main(['plan', 'scenarios/reference.yaml', '--out', {str(tmp_path)!r}, "
             "'-q']) == 0\n")
-    assert modules_after(code, ("planner.viz", "matplotlib")) == ["planner.viz"]
+    assert modules_after(code, ("planner.viz", "matplotlib", "scipy")) == ["planner.viz"]
     assert (tmp_path / "report.png").stat().st_size > 0
     assert (tmp_path / "animation.html").stat().st_size > 0

@@ -15,9 +15,9 @@ import time
 from pathlib import Path
 
 from planner import interrupts
-from planner._scipy import import_scipy
 from planner.errors import InputError, NoSolutionError
 from planner.export import OUTPUT_FILES, check_output_folder, write_outputs
+from planner.export.baseline import EarlyBaseline, start_baseline
 from planner.export.folder import clean_stale
 from planner.export.render import start_renderer
 from planner.io.scenario import load_scenario, with_options
@@ -77,26 +77,30 @@ def run(args: argparse.Namespace) -> int:
     timings = {"load": time.perf_counter() - started}
     out_dir = Path(args.out) if args.out else Path("out") / problem.name
     clean_stale(check_output_folder(out_dir), OUTPUT_FILES)  # what killed runs left
-    import_scipy()  # what every plan's trajectory needs, without numpy's test tools
 
-    # the child that draws report.png imports matplotlib while this process solves
-    # (this one writes animation.html while the child draws)
+    # while this process solves, one child computes the TOPPRA baseline (toppra and
+    # scipy, which the plan itself does not need) and another, which draws report.png,
+    # imports matplotlib (this one writes animation.html while the child draws)
+    early = start_baseline(problem)
     renderer = start_renderer(problem) if not args.no_report else None
     try:
-        _plan_and_write(args, problem, out_dir, timings, renderer)
+        _plan_and_write(args, problem, out_dir, timings, renderer, early)
     finally:
         if renderer is not None:
             renderer.close()
+        if early is not None:
+            early.close()
     return 0
 
 
-def _plan_and_write(args, problem, out_dir, timings, renderer) -> list[Path]:
+def _plan_and_write(args, problem, out_dir, timings, renderer,
+                    early: EarlyBaseline | None) -> list[Path]:
     progress = Progress(quiet=args.quiet)
     from planner.collocation.nlp import compiled
 
     compiled.COMPILE_LISTENERS.append(progress.note)
     try:
-        result = plan(problem, progress=progress)
+        result = plan(problem, progress=progress, baseline=early is None)
     except InputError as exc:
         if exc.file is None:  # found by a solver's own checks: say which file it is about
             exc.file = problem.source or args.scenario
@@ -109,6 +113,8 @@ def _plan_and_write(args, problem, out_dir, timings, renderer) -> list[Path]:
         if getattr(args, "debug", False) and result.log:
             print(result.log, file=sys.stderr)
         raise NoSolutionError(result.message or f"the solver stopped: {result.status}", result)
+    if early is not None:
+        result.baseline = early.finish(result)
     files = write_outputs(result, out_dir, animation=not args.no_animation,
                           report=not args.no_report, timings=timings, renderer=renderer)
     if not args.quiet:

@@ -3,8 +3,9 @@
 - Defects: the residuals of the scheme's equations evaluated at the solution's points
   (zero up to the solver's tolerance).
 - Local integration error: from each node, the forward dynamics ``qdd = M^-1 (tau - h)``
-  is integrated over one interval with a high-accuracy integrator (scipy's DOP853,
-  relative and absolute tolerances 1e-11) under the planned effort, and the state reached
+  is integrated over one interval with a high-accuracy integrator (extrapolation of the
+  modified midpoint rule, :func:`planner.ode.integrate`, relative and absolute
+  tolerances 1e-11 in every component) under the planned effort, and the state reached
   is compared with the next node. The planned effort between collocation points is the
   one a torque-controlled replay would apply: the efforts at the collocation points,
   interpolated as the scheme interpolates accelerations (linear between nodes for the
@@ -23,22 +24,16 @@ import numpy as np
 
 from planner.collocation.schemes import Scheme
 from planner.collocation.solution import Solution
+from planner.ode import integrate
 from planner.robot import Robot
 
 RTOL = ATOL = 1e-11
-MAX_STEPS = 20000  # integrator steps over the whole motion (all intervals at once)
+MAX_EVALUATIONS = 200000  # of the dynamics over the whole motion (all intervals at once)
 MAX_WALL = 60.0  # wall-clock limit of the integration [s]
 
 
 class _Stop(Exception):
-    """The integration ran past its step or wall-clock limit."""
-
-
-def solve_ivp(*args, **kwargs):
-    """scipy's ``solve_ivp``, with scipy.integrate imported on the first call."""
-    from scipy.integrate import solve_ivp as scipy_solve_ivp
-
-    return scipy_solve_ivp(*args, **kwargs)
+    """The integration ran past its evaluation or wall-clock limit."""
 
 
 def defects(scheme: Scheme, sol: Solution) -> dict[str, float]:
@@ -63,14 +58,14 @@ def point_efforts(robot: Robot, sol: Solution) -> tuple[np.ndarray, np.ndarray |
 
 
 def integration_error(robot: Robot, scheme: Scheme, sol: Solution, *,
-                      max_steps: int = MAX_STEPS, max_wall: float = MAX_WALL
+                      max_evaluations: int = MAX_EVALUATIONS, max_wall: float = MAX_WALL
                       ) -> dict[str, Any]:
     """Largest local integration error over the intervals: position [rad or m] and
     velocity [rad/s or m/s], and the same relative to the largest |q| step and |qd|.
 
     The integrator stops, as a failure (``success`` False, ``reason`` says why, the
-    errors infinite), after ``max_steps`` steps (DOP853 evaluates the dynamics 12 times a
-    step) or ``max_wall`` seconds: it never hangs.
+    errors infinite), after ``max_evaluations`` evaluations of the dynamics (each of all
+    the intervals at once) or ``max_wall`` seconds: it never hangs.
 
     Returns:
         {'position', 'velocity', 'relative': float; 'per_interval': (N,) relative error
@@ -86,12 +81,12 @@ def integration_error(robot: Robot, scheme: Scheme, sol: Solution, *,
     fd = robot.functions.forward_dynamics.map(N)
     evals = [0]
     started = time.perf_counter()
-    max_evals = 12 * max_steps + 2
 
     def rhs(s, y):
         evals[0] += 1
-        if evals[0] > max_evals:
-            raise _Stop(f"the integration check stopped at its limit of {max_steps} steps")
+        if evals[0] > max_evaluations:
+            raise _Stop("the integration check stopped at its limit of "
+                        f"{max_evaluations} evaluations of the dynamics")
         if time.perf_counter() - started > max_wall:
             raise _Stop(f"the integration check stopped at its time limit of {max_wall:g} s")
         Y = y.reshape(2, N, n)
@@ -102,17 +97,17 @@ def integration_error(robot: Robot, scheme: Scheme, sol: Solution, *,
 
     y0 = np.concatenate([sol.q[:-1].ravel(), sol.qd[:-1].ravel()])
     try:
-        out = solve_ivp(rhs, (0.0, 1.0), y0, method="DOP853", rtol=RTOL, atol=ATOL)
+        out = integrate(rhs, (0.0, 1.0), y0, rtol=RTOL, atol=ATOL)
         reason = "" if out.success else f"the integration check failed: {out.message}"
     except _Stop as stop:
         out, reason = None, str(stop)
-    if out is None or not out.success or not np.all(np.isfinite(out.y[:, -1])):
+    if out is None or not out.success or not np.all(np.isfinite(out.y)):
         reason = reason or "the integration check met a NaN or infinite state"
         return {"position": np.inf, "velocity": np.inf, "relative": np.inf,
                 "per_interval": np.full(N, np.inf), "per_interval_position": np.full(N, np.inf),
                 "per_interval_velocity": np.full(N, np.inf), "success": False,
                 "reason": reason}
-    end = out.y[:, -1].reshape(2, N, n)
+    end = out.y.reshape(2, N, n)
     err_q = np.abs(end[0] - sol.q[1:])
     err_v = np.abs(end[1] - sol.qd[1:])
     dq = max(float(np.max(np.abs(np.diff(sol.q, axis=0)))), 1e-12)

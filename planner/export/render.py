@@ -25,13 +25,10 @@ import signal
 import types
 from pathlib import Path
 
-from planner._scipy import import_scipy
 from planner.export import background
 from planner.problem import Problem
 from planner.trajectory import Trajectory
 
-# imported before the fork: the solve needs them too, and the child then inherits them
-SHARED = ("scipy.interpolate", "scipy.integrate")
 # imported by the child while the parent solves (the animation, which the CLI has the
 # parent write while the child draws the figure, would import planner.viz on demand)
 PRELOAD = ("matplotlib.figure", "matplotlib.backends.backend_agg", "planner.report")
@@ -74,7 +71,6 @@ def start_renderer(problem: Problem) -> Renderer | None:
     when forking is not possible here."""
     if not background.can_fork():
         return None
-    import_scipy(SHARED)
     job_r, job_w = os.pipe()
     done_r, done_w = os.pipe()
     pid = os.fork()

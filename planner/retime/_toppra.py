@@ -5,7 +5,8 @@ their optional plotting methods; importing pyplot costs about half a second, mor
 the retiming itself. While toppra is imported, ``matplotlib.pyplot`` (and ``matplotlib``,
 when not imported yet) is a stand-in module that imports the real one on its first
 attribute access (only toppra's plotting methods touch it); afterwards the stand-ins are
-removed, so any other import of matplotlib gets the real modules.
+removed, so any other import of matplotlib gets the real modules. scipy's interpolation,
+which toppra imports, comes first without numpy's test tools (:mod:`planner._scipy`).
 """
 
 from __future__ import annotations
@@ -13,6 +14,8 @@ from __future__ import annotations
 import importlib
 import sys
 import types
+
+from planner._scipy import import_scipy
 
 PYPLOT = "matplotlib.pyplot"
 
@@ -50,6 +53,7 @@ def import_toppra() -> types.ModuleType:
     ``matplotlib`` itself when it is not imported yet)."""
     if "toppra" in sys.modules or PYPLOT in sys.modules:
         return importlib.import_module("toppra")
+    import_scipy(("scipy.interpolate",))  # toppra's first import, without numpy's test tools
     stand_ins = {PYPLOT: _DeferredPyplot(PYPLOT)}
     if "matplotlib" not in sys.modules:
         stand_ins["matplotlib"] = _DeferredMatplotlib("matplotlib")

@@ -13,8 +13,6 @@ from dataclasses import dataclass
 import numpy as np
 from meshcat.commands import Delete, SetAnimation, SetTransform
 from meshcat.path import Path
-from scipy.interpolate import CubicHermiteSpline
-from scipy.spatial.transform import Rotation
 
 from planner.errors import InputError
 from planner.geometry.records import obstacle_extent
@@ -65,6 +63,8 @@ def motion_samples(motion: Trajectory | Samples, rate: float) -> tuple[np.ndarra
         return t, q0.copy()
     qd0 = np.asarray(motion.qd, float) if motion.qd is not None else None
     if qd0 is not None and qd0.shape == q0.shape and np.all(np.isfinite(qd0)):
+        from scipy.interpolate import CubicHermiteSpline  # samples only: a plan needs none
+
         q = CubicHermiteSpline(t0 - t0[0], q0, qd0, axis=0)(t)
     else:
         q = np.stack([np.interp(t, t0 - t0[0], q0[:, k]) for k in range(q0.shape[1])], 1)
@@ -79,6 +79,34 @@ def link_frames(robot: Robot, q: np.ndarray) -> np.ndarray:
                          f"{robot.name} has {robot.n}")
     out = np.array(robot.functions.frames.map(Q.shape[0])(Q.T))  # (4 n, 4 N)
     return out.reshape(robot.n, 4, Q.shape[0], 4).transpose(2, 0, 1, 3)
+
+
+def quaternions_of(R: np.ndarray) -> np.ndarray:
+    """Unit quaternions (x, y, z, w) of rotation matrices R (N, 3, 3).
+
+    Each is computed from the largest of the trace and the three diagonal entries, the
+    choice that keeps the division well away from zero (F. L. Markley, "Unit quaternion
+    from rotation matrix", Journal of Guidance, Control, and Dynamics 31(2), 2008), and
+    normalised. The sign is that of the formula chosen (q and -q are the same rotation).
+    """
+    R = np.asarray(R, float).reshape(-1, 3, 3)
+    diag = np.stack([R[:, 0, 0], R[:, 1, 1], R[:, 2, 2]], axis=1)
+    trace = diag.sum(axis=1)
+    choice = np.argmax(np.column_stack([diag, trace]), axis=1)
+    quat = np.empty((len(R), 4))
+    w = choice == 3
+    quat[w, 0] = R[w, 2, 1] - R[w, 1, 2]
+    quat[w, 1] = R[w, 0, 2] - R[w, 2, 0]
+    quat[w, 2] = R[w, 1, 0] - R[w, 0, 1]
+    quat[w, 3] = 1.0 + trace[w]
+    for i in range(3):
+        m = choice == i
+        j, k = (i + 1) % 3, (i + 2) % 3
+        quat[m, i] = 1.0 - trace[m] + 2.0 * R[m, i, i]
+        quat[m, j] = R[m, j, i] + R[m, i, j]
+        quat[m, k] = R[m, k, i] + R[m, i, k]
+        quat[m, 3] = R[m, k, j] - R[m, j, k]
+    return quat / np.linalg.norm(quat, axis=1, keepdims=True)
 
 
 class FrameClips:
@@ -99,7 +127,7 @@ class FrameClips:
     @staticmethod
     def quaternions(R: np.ndarray) -> np.ndarray:
         """(x, y, z, w) of rotations R (N, 3, 3), sign-continuous along N."""
-        quat = Rotation.from_matrix(R).as_quat()
+        quat = quaternions_of(R)
         for k in range(1, len(quat)):
             if quat[k] @ quat[k - 1] < 0:
                 quat[k] = -quat[k]

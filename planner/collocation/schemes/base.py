@@ -17,12 +17,10 @@ efforts at the collocation points are those the NLP constrained.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-if TYPE_CHECKING:  # scipy.interpolate is imported where a PPoly is made
-    from scipy.interpolate import PPoly
+from planner.piecewise import Piecewise
 
 
 class Scheme(ABC):
@@ -97,7 +95,7 @@ class Scheme(ABC):
         return [a0, am, a1] if self.midpoints else [a0, a1]
 
     def position_ppoly(self, t: np.ndarray, Q: np.ndarray, V: np.ndarray, A: np.ndarray,
-                       Am: np.ndarray | None) -> PPoly:
+                       Am: np.ndarray | None) -> Piecewise:
         """The positions as a piecewise polynomial: on each interval, the double
         integral of the scheme's acceleration polynomial from the interval's first node.
 
@@ -107,24 +105,20 @@ class Scheme(ABC):
             Am: midpoint accelerations, shape (K, n), for schemes with midpoints.
 
         Returns:
-            A vector-valued PPoly of q over [t[0], t[-1]].
+            A vector-valued piecewise polynomial of q over [t[0], t[-1]].
         """
         h = np.diff(t)[:, None]
         a_mid = Am if self.midpoints else None
         low_first = self.position_coefficients(Q[:-1], V[:-1], A[:-1], a_mid, A[1:], h)
         coeffs = np.stack(low_first[::-1])  # highest power first, (deg+1, K, n)
-        from scipy.interpolate import PPoly
-
-        return PPoly(coeffs, t)
+        return Piecewise(coeffs, t)
 
     def effort_ppoly(self, t: np.ndarray, tau_nodes: np.ndarray,
-                     tau_mid: np.ndarray | None) -> PPoly:
+                     tau_mid: np.ndarray | None) -> Piecewise:
         """The efforts at the collocation points interpolated as the scheme interpolates
         its accelerations (linear between nodes; quadratic through node, midpoint and
         node): the torque a torque-controlled replay would apply."""
         h = np.diff(t)[:, None]
         c = self.acceleration_coefficients(tau_nodes[:-1], tau_mid, tau_nodes[1:], h)
-        from scipy.interpolate import PPoly
-
-        return PPoly(np.stack(c[::-1]), t)
+        return Piecewise(np.stack(c[::-1]), t)
 
