@@ -2,7 +2,11 @@
 reference scenario, phase by phase, against a naive fresh-process script.
 
 Run ``python benchmarks/bench_latency.py`` (``--no-write`` to only print, ``--reps N``,
-default 5); it replaces its own section of ``benchmarks/RESULTS.md``. Every measurement is
+default 5); it replaces its own section of ``benchmarks/RESULTS.md``. With
+``--obstacles`` it times instead whole ``planner plan`` commands (every output file) of
+the reference scenario with one sphere across its obstacle-free optimum and with that
+sphere and two more away from the motion, against the scenario without obstacles, in
+interleaved rounds, and replaces its section ``bench_latency_obstacles``. Every measurement is
 a fresh process, timed from outside (wall clock, ``subprocess.run``), and the cases are
 interleaved repetition by repetition so that a change of the machine's load hits them
 alike; the table gives the minimum and the median over the repetitions. The phases of a
@@ -130,7 +134,7 @@ def stat(values: list[float]) -> str:
 
 def imported_by(command: list[str]) -> str:
     """The heavy modules a command imports (``-X importtime`` of one run, with the
-    drawing child off so that one process does all the work)."""
+    children off (`PLANNER_NO_FORK=1`) so that one process does all the work)."""
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [sys.executable, "-X", "importtime", "-m", "planner.cli"] + [
             a.replace("{out}", tmp) for a in command]
@@ -190,7 +194,9 @@ def report(runs: dict[str, list[dict[str, float]]], reps: int, load_start: str) 
 
 
 def imports_line() -> str:
-    return ("Heavy modules imported (`-X importtime`, one run, drawing child off): "
+    return ("Heavy modules imported (`-X importtime`, one run, the forked children off, "
+            "so that one process does all the work; with them, `tests/test_lazy_imports.py` "
+            "checks that the command itself imports no scipy, toppra or matplotlib): "
             "`planner check`: "
                  + imported_by(["check", str(SCENARIO)]) + "; `planner plan --no-report "
                  "--no-animation`: " + imported_by(
@@ -199,12 +205,82 @@ def imports_line() -> str:
                      ["plan", str(SCENARIO), "--out", "{out}", "-q"]) + ".")
 
 
+# the obstacles of --obstacles: the first lies across the obstacle-free optimum, the
+# others behind the base, away from the motion (benchmarks/bench_obstacles.py's)
+BALL = "{center: [0.45, 0.25, 0.4], radius: 0.06, name: ball}"
+FAR = ["{center: [-0.5, -0.5, 0.2], radius: 0.05, name: far0}",
+       "{center: [-0.4, -0.5, 0.25], radius: 0.05, name: far1}"]
+OBSTACLE_CASES = {"no obstacle": [], "1 sphere": [BALL], "3 spheres": [BALL, *FAR]}
+
+
+def obstacle_scenario(folder: Path, label: str, obstacles: list[str]) -> Path:
+    """The reference scenario with ``obstacles`` (YAML flow mappings), written to
+    ``folder``."""
+    text = SCENARIO.read_text().replace("../models/", str(ROOT / "models") + "/")
+    if obstacles:
+        text += "obstacles:\n" + "".join(f"  - {o}\n" for o in obstacles)
+    path = folder / (label.replace(" ", "_") + ".yaml")
+    path.write_text(text)
+    return path
+
+
+def measure_obstacles(reps: int) -> dict[str, list[dict[str, float]]]:
+    runs: dict[str, list[dict[str, float]]] = {k: [] for k in OBSTACLE_CASES}
+    with tempfile.TemporaryDirectory() as tmp:
+        files = {k: obstacle_scenario(Path(tmp), k, v) for k, v in OBSTACLE_CASES.items()}
+        for label, path in files.items():  # warms the kernel cache and the file system's
+            timed(PLANNER + ["plan", str(path), "--out", str(Path(tmp) / label), "-q"])
+        for _ in range(reps):
+            for label, path in files.items():
+                out = Path(tmp) / label
+                wall, _ = timed(PLANNER + ["plan", str(path), "--out", str(out), "-q"])
+                meta = json.loads((out / "trajectory.json").read_text())["meta"]
+                runs[label].append({"wall": wall, "cpu": CPU[0], "duration": meta["duration"],
+                                    "iterations": meta["solver"]["iterations"]})
+            print(" ".join(f"{k} {v[-1]['wall']:.3f}" for k, v in runs.items()), flush=True)
+    return runs
+
+
+def report_obstacles(runs: dict[str, list[dict[str, float]]], reps: int,
+                     load_start: str) -> str:
+    load_end = ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    free = runs["no obstacle"]
+    lines = [machine(["casadi", "numpy"]), "",
+             f"Whole `planner plan` commands of `scenarios/reference.yaml` (Hermite-Simpson, "
+             f"{50} intervals, every output file) with its obstacles, {reps} interleaved "
+             f"rounds; load average {load_start} at the start and {load_end} at the end. "
+             "CPU: user + system time of the command and its children. Ratios: per round, "
+             "the command over the obstacle-free one of the same round.", "",
+             "| scenario | wall [s] min / median | CPU [s] min / median | duration [s] | "
+             "IPOPT iterations | wall ratio, median (per round) | CPU ratio of the minima |",
+             "|---|---:|---:|---:|---:|---:|---:|"]
+    for label, rows in runs.items():
+        ratio = [r["wall"] / f["wall"] for r, f in zip(rows, free, strict=True)]
+        cpu = min(r["cpu"] for r in rows) / min(f["cpu"] for f in free)
+        lines.append(f"| {label} | {stat([r['wall'] for r in rows])} | "
+                     f"{stat([r['cpu'] for r in rows])} | {rows[0]['duration']:.10f} | "
+                     f"{rows[0]['iterations']} | {statistics.median(ratio):.2f} ("
+                     + ", ".join(f"{x:.2f}" for x in ratio) + f") | {cpu:.2f} |")
+    lines += ["", "The aims (issue 22): at most 2x for one sphere, 3x for three."]
+    return "\n".join(lines) + "\n"
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--no-write", action="store_true", help="print only")
     p.add_argument("--reps", type=int, default=5, help="repetitions of every process")
+    p.add_argument("--obstacles", action="store_true",
+                   help="whole plans with obstacles against the plan without")
     args = p.parse_args()
     load_start = ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    if args.obstacles:
+        text = ("## Latency with obstacles: whole `planner plan` commands "
+                "(`benchmarks/bench_latency.py --obstacles`)\n\n"
+                + report_obstacles(measure_obstacles(args.reps), args.reps, load_start))
+        print(text)
+        if not args.no_write:
+            write_section("bench_latency_obstacles", text)
+        return
     text = ("## Latency: whole `planner plan` and `planner check` processes "
             "(`benchmarks/bench_latency.py`)\n\n" + report(measure(args.reps), args.reps,
                                                             load_start))
