@@ -55,7 +55,15 @@ from planner import caches
 from planner.collocation.nlp.blocks import Block
 
 UNIT = 0.1  # [m]: clearance rows are c / UNIT
-VELOCITY_FLOOR = 1e-3  # [rad/s or m/s]: e in the smooth |b|
+# [rad/s or m/s]: e in the smooth |b|. It makes D larger than the travel by at most
+# e times the piece's length per joint (at 1e-2, on the reference motion's pieces of
+# 4 to 7 ms, about 0.05 mm of clearance): the bound stays a bound, a little more
+# cautious, and far easier on IPOPT than a sharper corner at b = 0. Over the obstacle
+# cases of benchmarks/RESULTS.md (the ball at 30 to 100 intervals, the pillar, the
+# shipped obstacle scenarios) 1e-3 took 1278 IPOPT iterations in all, 3e-3 828, 1e-2
+# 639 and 3e-2 641; the durations grew by at most 7e-5 of their value at 1e-2 (2e-4 at
+# 3e-2), against about 1 % between 30 and 100 intervals.
+VELOCITY_FLOOR = 1e-2
 
 
 def split_bernstein(coeffs: list) -> tuple[list, list]:
