@@ -15,8 +15,10 @@ does not grow without end.
 The caches (name: key -> value, bound); a model is a
 :class:`~planner.model.RobotModel`, a scheme its name:
 
-- ``collocation.nlp``: :class:`~planner.collocation.nlp.Structure` -> built NLP (with
-  its IPOPT solvers), 16.
+- ``collocation.nlp``: (:class:`~planner.collocation.nlp.Structure`, the clearance rows
+  screened out) -> built NLP (with its IPOPT solvers), and (``"laid out"``, structure)
+  -> its blocks over its layout, not assembled (:class:`~planner.collocation.nlp.
+  transcription.LaidOut`, what its NLPs are assembled from), 32.
 - ``collocation.fatrop_nlp``: :class:`~planner.collocation.stage.StageStructure` ->
   built stage-form NLP (with its FATROP solver), 8.
 - ``collocation.kernels``: (model, scheme) -> the per-point CasADi kernels, 16.

@@ -21,6 +21,11 @@ found is a failed result (status infeasible) naming the pair that blocks it.
 Obstacles that every guess keeps far from the links (:func:`far_obstacles`) are left out
 of the NLP; their rows are evaluated on every solution and an obstacle whose rows fall
 short is taken in (:class:`~planner.collocation.method.CollocationSolve`, ``left_out``).
+Of the obstacles kept, the clearance rows far from active at a solve's start are left
+out in the same way (``screen``, :func:`screened`): the points-only solve from a path
+search's guess leaves out each link shape-obstacle and self pair whose rows all are
+(the motion's timing shifts along the path), the full solve from the points-only
+solution each such row.
 """
 
 from __future__ import annotations
@@ -269,7 +274,8 @@ def solve_avoiding(problem: Problem, *,
                 and estimate > ways[0][0] * (1.0 + GUESS_GAP):
             break  # a way its travels say is much slower (and every one after it)
         watch = progress if k == 0 else _capped(progress, ALTERNATIVE_ITERATIONS)
-        first = method(points_only, progress=watch, motion=motion, **left(far))
+        first = method(points_only, progress=watch, motion=motion, **left(far),
+                       **screened(method, "pairs"))
         first.build()
         att = first.attempt()
         spent += sum(a.iterations for a in first.attempts)  # with any obstacle taken in
@@ -286,13 +292,14 @@ def solve_avoiding(problem: Problem, *,
             sol = first.attempts[-1].solution
             solve = method(problem, progress=progress, guess=first.trajectory,
                            guess_phases=sol.durations, near_start=True,
-                           **left(first.left_out))
+                           **left(first.left_out), **screened(method, "rows"))
             solve.notes += motions[k].notes + [
                 n for n in first.notes if "taken into the NLP" in n] + [
                 f"avoidance: solved first with the clearance at the points only "
                 f"({first.attempts[-1].iterations} iterations), then from that solution"]
         else:
-            solve = method(problem, progress=progress, motion=motions[k], **left(far))
+            solve = method(problem, progress=progress, motion=motions[k], **left(far),
+                           **screened(method, "pairs"))
         result = solve.run()
         tried.append(result)
         if result.success and (best is None or result.objective < best.objective):
@@ -328,6 +335,16 @@ def left(indices: tuple[int, ...]) -> dict:
     """The ``left_out`` argument of a method that takes it (none when empty: FATROP's
     stage form does not)."""
     return {"left_out": indices} if indices else {}
+
+
+def screened(method, by: str) -> dict:
+    """The ``screen`` argument of a method that takes it (IPOPT's transcription; FATROP's
+    stage form keeps every row): the clearance rows far from active at the start left
+    out of the NLP, by 'rows' or by 'pairs' (see
+    :func:`~planner.collocation.nlp.clearance.screened_rows`)."""
+    from planner.collocation.method import CollocationSolve
+
+    return {"screen": by} if method is CollocationSolve else {}
 
 
 RANK_GAP = 0.01  # ways within this fraction of the best points-only objective are solved

@@ -281,16 +281,22 @@ def run(built: BuiltNLP, start: str, args: dict, progress=None,
         built: the NLP.
         start: 'cold', 'warm' (``args`` then carries the multipliers) or 'near' (see
             :func:`solver_for`).
-        args: nlpsol inputs (x0, p, lbx, ubx, lbg, ubg[, lam_x0, lam_g0]).
+        args: nlpsol inputs (x0, p, lbx, ubx, lbg, ubg[, lam_x0, lam_g0]), the rows'
+            in the layout's numbering (a screened NLP takes those it holds).
         progress: optional per-iteration callable.
         objective_scale: the factor on the objective in ``args['p']`` (progress reports
             the objective without it).
 
     Returns:
-        (solution as numpy arrays, IPOPT stats, this solve's log text, wall time [s]).
+        (solution as numpy arrays, IPOPT stats, this solve's log text, wall time [s]);
+        g and lam_g over the layout's rows (a row a screened NLP leaves out: g NaN,
+        multiplier 0).
     """
     solver, cb, path = solver_for(built, start)
     offset = path.stat().st_size if path.exists() else 0
+    if built.rows is not None:  # a screened NLP: its g holds some of the layout's rows
+        args = dict(args, **{k: built.nlp_rows(args[k]) for k in ("lbg", "ubg", "lam_g0")
+                             if k in args})
     cb.start(progress, (args["lbx"], args["ubx"], args["lbg"], args["ubg"]), args["p"],
              objective_scale)
     t0 = time.perf_counter()
@@ -317,4 +323,7 @@ def run(built: BuiltNLP, start: str, args: dict, progress=None,
     if native:
         log += "\n--- printed by CasADi or IPOPT during this solve ---\n" + "".join(native)
     out = {k: np.array(v).ravel() for k, v in sol.items()}
+    if built.rows is not None:
+        out["g"] = built.layout_rows(out["g"], np.nan)
+        out["lam_g"] = built.layout_rows(out["lam_g"])
     return out, dict(solver.stats()), log, elapsed

@@ -65,8 +65,15 @@ from planner.collocation.diagnose import OUT_OF_REACH, failure_message
 from planner.collocation.guess import Motion, default_guess, initial_point, trajectory_guess
 from planner.collocation.ipopt import SUCCESS, run, solver_for, status_of
 from planner.collocation.nlp import BuiltNLP, build_nlp, is_built, structure_of
-from planner.collocation.nlp.clearance import obstacle_row_shortfall
+from planner.collocation.nlp.clearance import (
+    clearance_row_values,
+    left_row_shortfall,
+    obstacle_row_shortfall,
+    rows_still_left_out,
+    screened_rows,
+)
 from planner.collocation.nlp.constraints import tighten_constraints
+from planner.collocation.nlp.transcription import lay_out
 from planner.collocation.settings import setting
 from planner.collocation.solution import Solution, pack, to_trajectory, unpack
 from planner.collocation.validate import validate
@@ -153,6 +160,16 @@ class CollocationSolve(MethodSolve):
             obstacle whose rows do not all hold is taken into the NLP and the problem
             solved again from the guess, so a solution returned meets every obstacle's
             rows. The check between points checks every obstacle.
+        screen: '' (every clearance row in the NLP), 'rows' or 'pairs': the clearance
+            rows far from active at the start of the first solve are left out of the
+            NLP (:func:`~planner.collocation.nlp.clearance.screened_rows`: by row, or by
+            link shape-obstacle and self pair) and evaluated on every solution by the
+            kernels the NLP's rows are; where one falls short of its bound, the rows of
+            the left-out ones within SCREEN of active there are taken in and the
+            problem solved again from that solution (a near start), until every one
+            holds. 'rows' suits a start near the optimum (a solution of a nearby
+            problem), 'pairs' a path search's guess (along which the motion's timing
+            shifts).
         warm_from: the end of a nearby problem's plan (a result's ``solver_end``): the
             first solve starts there when the structures match (see the module
             docstring).
@@ -173,11 +190,13 @@ class CollocationSolve(MethodSolve):
                  progress: Callable[[dict], None] | None = None,
                  mesh: Mesh | None = None, guess_phases: np.ndarray | None = None,
                  motion: Motion | None = None, near_start: bool = False,
-                 left_out: tuple[int, ...] = (),
+                 left_out: tuple[int, ...] = (), screen: str = "",
                  warm_from: Remembered | None = None) -> None:
         validate(problem)
         super().__init__(problem, progress)
         self.left_out = tuple(sorted(left_out))
+        self.screen = screen
+        self._start_motion: Motion | None = None
         self._nlp_problem: Problem | None = None
         self.near_start = near_start  # the guess is close to this problem's optimum
         self.mesh = mesh
@@ -223,9 +242,10 @@ class CollocationSolve(MethodSolve):
         if self.mesh is not None:
             structure = dataclasses.replace(structure,
                                             phase_intervals=self.mesh.phase_intervals)
-        fresh = not is_built(structure)
         t0 = time.perf_counter()
-        self.built = build_nlp(structure)
+        left = self._screened(structure) if self.screen else ()
+        fresh = not is_built(structure, left)
+        self.built = build_nlp(structure, left)
         if fresh:
             solver_for(self.built, "cold")  # making the IPOPT solver is part of the build
             self.build_time = time.perf_counter() - t0
@@ -233,9 +253,27 @@ class CollocationSolve(MethodSolve):
         self.factors = PointFactors.ones(self.built.layout, self.built.structure)
         for c in self.built.structure.constraints:  # e.g. the clearance at a given point
             self.notes += c.start_notes(self.nlp_problem, self.built.layout, self.factors)
-        self.fractions = uniform_fractions(self.built.layout) if self.mesh is None \
-            else np.asarray(self.mesh.fractions, float)
+        self.fractions = self._fractions(self.built.layout)
         return self.built
+
+    def _fractions(self, lay) -> np.ndarray:
+        return uniform_fractions(lay) if self.mesh is None \
+            else np.asarray(self.mesh.fractions, float)
+
+    def _screened(self, structure) -> tuple[int, ...]:
+        """The clearance rows of ``structure`` to leave out (:attr:`screen`), judged at
+        the first solve's start with the margin in full."""
+        laid = lay_out(structure)
+        lay = laid.layout
+        if not lay.clearance_rows:
+            return ()
+        fractions = self._fractions(lay)
+        motion = self._guess_motion()
+        x0 = initial_point(lay, laid.kernels.scales, motion, fractions)
+        num = numeric_nlp(self.nlp_problem, laid, factors=PointFactors.ones(lay, structure),
+                          fractions=fractions, phase_guess=motion.phase_durations,
+                          regularization=setting(self.problem, "regularization"))
+        return screened_rows(laid, x0, num.p, num.lbg, self.screen)
 
     def attempt(self) -> Attempt:
         """One IPOPT solve under the current bounds: the first from the guess; later ones
@@ -245,12 +283,18 @@ class CollocationSolve(MethodSolve):
         avoids every obstacle; the solution may run through the one taken in), until all
         hold."""
         att = self._attempt()
-        while att.success and self.left_out:
-            late = self._uncertified(att)
-            if not late:
+        while att.success:
+            late = self._uncertified(att) if self.left_out else ()
+            if late:
+                self._take_in(late)
+                att = self._attempt(fresh=True)
+                continue
+            short = left_row_shortfall(self.built, att.g, att.numeric.lbg)
+            if not len(short):
                 break
-            self._take_in(late)
-            att = self._attempt(fresh=True)
+            self._take_in_rows(att, short)
+            att = self._solve(att.x, None, near=True)
+            self._record(att)
         return att
 
     def _uncertified(self, att: Attempt) -> tuple[int, ...]:
@@ -273,6 +317,22 @@ class CollocationSolve(MethodSolve):
         self.notes.append(f"clearance: {names} taken into the NLP (its rows, left out as "
                           "far from the guess, did not all hold on a solution); solved "
                           "again from the guess")
+
+    def _take_in_rows(self, att: Attempt, short: np.ndarray) -> None:
+        """Put into the NLP the screened-out rows that are within SCREEN of their bound
+        at ``att``'s solution (``short`` among them, which fall short there): build it
+        anew without the others, keeping the fractions of the limits and the margins."""
+        left = rows_still_left_out(self.built, att.g, att.numeric.lbg, short)
+        t0 = time.perf_counter()
+        fresh = not is_built(self.built.structure, left)
+        self.built = build_nlp(self.built.structure, left)
+        if fresh:
+            solver_for(self.built, "near")
+            self.build_time += time.perf_counter() - t0
+        self.notes.append(
+            f"clearance: {len(short)} clearance rows left out of the NLP (far from active "
+            f"at the start) fell short on a solution; {len(self.built.left)} of them are "
+            "still left out, the others taken in, and solved again from that solution")
 
     def _record(self, att: Attempt) -> None:
         self.attempts.append(att)
@@ -299,15 +359,7 @@ class CollocationSolve(MethodSolve):
             self._record(att)
             return att
         if previous is None:
-            if self.motion is not None:
-                motion = self.motion
-            elif self.guess is not None and self.guess_phases is not None:
-                motion = resampled_guess(self.guess, self.guess_phases, *(
-                    [] if self.refinements else ["guess: a solution of a nearby problem"]))
-            elif self.guess is not None:
-                motion = trajectory_guess(self.problem, self.guess)
-            else:
-                motion = default_guess(self.problem)
+            motion = self._guess_motion()
             if not fresh:
                 self.notes += motion.notes
             self._phase_guess = motion.phase_durations
@@ -319,6 +371,21 @@ class CollocationSolve(MethodSolve):
         att = self._solve(x0, previous)
         self._record(att)
         return att
+
+    def _guess_motion(self) -> Motion:
+        """The motion the first solve starts from (made once)."""
+        if self._start_motion is None:
+            if self.motion is not None:
+                motion = self.motion
+            elif self.guess is not None and self.guess_phases is not None:
+                motion = resampled_guess(self.guess, self.guess_phases, *(
+                    [] if self.refinements else ["guess: a solution of a nearby problem"]))
+            elif self.guess is not None:
+                motion = trajectory_guess(self.problem, self.guess)
+            else:
+                motion = default_guess(self.problem)
+            self._start_motion = motion
+        return self._start_motion
 
     def _numbers(self, scale: float) -> NumericNLP:
         """The bounds and parameters of the next solve, with the objective scaled by
@@ -345,7 +412,12 @@ class CollocationSolve(MethodSolve):
         return Attempt("carried", True, 0, x, None, lam_x, lam_g, None, None, "", 0.0,
                        end.objective_scale)
 
-    def _solve(self, x0: np.ndarray, warm: Attempt | None) -> Attempt:
+    def _solve(self, x0: np.ndarray, warm: Attempt | None,
+               near: bool | None = None) -> Attempt:
+        """One IPOPT solve from ``x0`` (warm: with ``warm``'s multipliers); ``near``
+        (default: on a refined mesh or with :attr:`near_start`) starts a cold one with
+        the near start's options. The rows a screened NLP leaves out are evaluated on
+        the solution (the attempt's g holds them)."""
         problem, built = self.problem, self.built
         if warm is not None:
             scale = warm.objective_scale
@@ -359,7 +431,8 @@ class CollocationSolve(MethodSolve):
         if warm is not None:
             args.update(lam_x0=warm.lam_x, lam_g0=warm.lam_g)
         # the first solve on a refined mesh starts near the optimum (the previous mesh's)
-        near = self.refinements or self.near_start
+        if near is None:
+            near = self.refinements or self.near_start
         if warm is not None:
             start = "refined" if warm.status == "carried" else "warm"
             if self.neighbour:  # another problem's end: the refined mesh's barrier 1e-6
@@ -369,6 +442,9 @@ class CollocationSolve(MethodSolve):
         sol, stats, log, wall = run(built, start, args, self.progress, scale)
         status = str(stats.get("return_status", "unknown"))
         solution = unpack(sol["x"], built.layout, built.kernels.scales, self.fractions)
+        if built.left:
+            left = np.asarray(built.left, int)
+            sol["g"][left] = clearance_row_values(built.laid, sol["x"], num.p, left)[left]
         return Attempt(status, status in SUCCESS, int(stats.get("iter_count", 0)), sol["x"],
                        sol["g"], sol["lam_x"], sol["lam_g"], solution, num, log, wall, scale)
 

@@ -33,7 +33,8 @@ class Block:
             not use the same variable twice.
         par_index: indices into the parameter vector of each copy's ``p``, shape
             (np, count) (np may be 0).
-        row_index: rows of g of each copy's outputs, shape (m, count); None for an
+        row_index: rows of g of each copy's outputs, shape (m, count), -1 for an output
+            left out of g (evaluated, its multiplier 0: a screened row); None for an
             objective term (m must then be 1; the copies are summed into f).
     """
 
@@ -197,14 +198,21 @@ def assemble(blocks: list[Block], nx: int, np_: int, ng: int,
             hf_r.append(np.minimum(hr, hc).ravel(order="F"))
             hf_c.append(np.maximum(hr, hc).ravel(order="F"))
         else:
-            covered[b.row_index.ravel()] += 1
-            g_parts.append(ca.vec(out))
-            g_fast.append(ca.vec(out_fast))
-            g_rows.append(b.row_index.ravel(order="F"))
-            j_parts.append(ca.vec(jnz))
-            j_r.append(b.row_index[der.jac_rows, :].ravel(order="F"))
-            j_c.append(b.var_index[der.jac_cols, :].ravel(order="F"))
-            L = _gather(lam_g, b.row_index)
+            rows_b = b.row_index.ravel(order="F")
+            held = rows_b >= 0  # -1: an output evaluated but left out of g
+            covered[rows_b[held]] += 1
+            g_parts.append(_held(ca.vec(out), held))
+            g_fast.append(_held(ca.vec(out_fast), held))
+            g_rows.append(rows_b[held])
+            jr = b.row_index[der.jac_rows, :].ravel(order="F")
+            j_parts.append(_held(ca.vec(jnz), jr >= 0))
+            j_r.append(jr[jr >= 0])
+            j_c.append(b.var_index[der.jac_cols, :].ravel(order="F")[jr >= 0])
+            if np.all(held):
+                L = _gather(lam_g, b.row_index)
+            else:  # a left-out output's multiplier is 0
+                L = _gather(ca.vertcat(lam_g, ca.MX.zeros(1)),
+                            np.where(b.row_index >= 0, b.row_index, ng))
             hnz = der.hess.map(b.count)(U, P, L)
             h_parts_g.append(ca.vec(hnz))
             hr, hc = b.var_index[der.hess_rows, :], b.var_index[der.hess_cols, :]
@@ -267,6 +275,11 @@ def assemble(blocks: list[Block], nx: int, np_: int, ng: int,
     )
 
 
+def _held(values: ca.MX, held: np.ndarray) -> ca.MX:
+    """The entries of ``values`` where ``held`` (all of them, unindexed, when all are)."""
+    return values if np.all(held) else values[np.flatnonzero(held).tolist()]
+
+
 def _check_block(b: Block, nx: int, np_: int, ng: int) -> None:
     nu, count = b.var_index.shape
     if b.function.size1_in(0) != nu or b.function.size1_in(1) != b.par_index.shape[0]:
@@ -283,7 +296,7 @@ def _check_block(b: Block, nx: int, np_: int, ng: int) -> None:
     if b.row_index is not None:
         if b.row_index.shape != (b.function.size1_out(0), count):
             raise ValueError(f"block {b.name}: row_index has the wrong shape")
-        if b.row_index.size and (b.row_index.min() < 0 or b.row_index.max() >= ng):
+        if b.row_index.size and (b.row_index.min() < -1 or b.row_index.max() >= ng):
             raise ValueError(f"block {b.name}: row index out of range")
     elif b.function.size1_out(0) != 1:
         raise ValueError(f"block {b.name}: an objective block must have one output")

@@ -193,7 +193,8 @@ def add_clearance_blocks(lay, structure, interval_vars: np.ndarray, w_index: np.
     """The clearance blocks of ``lay``'s NLP; appends their rows to the layout
     (``lay.ng`` grows; ``lay.clearance_rows`` maps 'node', 'mid', 'interval' to row
     arrays of shapes (N+1, m), (N, m), (N, w): the interval rows are, kernel after
-    kernel, its pieces times its columns; columns as the module's docstring says)."""
+    kernel, its pieces times its columns; columns as the module's docstring says;
+    ``lay.clearance_pairs`` (w,) is each interval column's column at the points)."""
     n, N = lay.n, lay.N
     groups = clearance_groups(structure)
     kernels = {kind: evaluated_kernels(structure.model, structure.scheme, kind)
@@ -211,6 +212,7 @@ def add_clearance_blocks(lay, structure, interval_vars: np.ndarray, w_index: np.
     if lay.midpoints:
         rows["mid"] = take(N, m)
     tables = []
+    pairs = []  # each interval column's point column
     blocks = []
     col = 0
     for kind, count, k in widths:
@@ -225,6 +227,7 @@ def add_clearance_blocks(lay, structure, interval_vars: np.ndarray, w_index: np.
         if between:
             subs = interval.size1_out(0) // k
             tables.append(take(N, subs * count * k))
+            pairs.append(col + np.tile(np.arange(count * k), subs))
             var, pars, r = _copies(interval_vars, tables[-1], subs, par, count, k, 0,
                                    count * k)
             wpar = np.tile(w_index, (1, count))
@@ -233,6 +236,7 @@ def add_clearance_blocks(lay, structure, interval_vars: np.ndarray, w_index: np.
         col += count * k
     if between:
         rows["interval"] = np.hstack(tables) if tables else np.zeros((N, 0), int)
+        lay.clearance_pairs = np.concatenate(pairs) if pairs else np.zeros(0, int)
     lay.clearance_rows = rows
     return blocks
 
@@ -308,6 +312,95 @@ def obstacle_row_shortfall(built, x: np.ndarray, fractions: np.ndarray, obstacle
     return max(short, 0.0)
 
 
+# [m] beyond its bound: a clearance row (or, screening by pairs, every row of a link
+# shape-obstacle or self pair) this far from active at the start of a solve is left out
+# of its NLP and evaluated on its solution (screened_rows). From the points-only
+# solution the full solve moves the benchmark ball's rows by at most 0.03 m; from a path
+# search's guess the points-only solve moves single rows by up to 0.34 m (the motion's
+# timing shifts along the path), its pairs' smallest clearances by 0.04 m.
+SCREEN = 0.10
+SCREENS = ("pairs", "rows")  # how screened_rows screens
+
+
+def clearance_row_values(laid, x: np.ndarray, p: np.ndarray,
+                         rows: np.ndarray | None = None) -> np.ndarray:
+    """(ng,) the clearance rows of ``laid``'s layout (c / UNIT, as its g holds them) at
+    the point ``x`` with the parameters ``p``, NaN on every other row; only the copies
+    holding one of ``rows`` (layout rows; None: every clearance row) are evaluated. The
+    kernels are those the NLP evaluates its g with (:meth:`~planner.collocation.nlp.
+    transcription.LaidOut.function`), so a row's value is the one it would have there."""
+    lay = laid.layout
+    x, p = np.asarray(x, float).ravel(), np.asarray(p, float).ravel()
+    out = np.full(lay.ng, np.nan)
+    wanted = None
+    if rows is not None:
+        wanted = np.zeros(lay.ng, bool)
+        wanted[np.asarray(rows, int)] = True
+    for b in laid.blocks:
+        if not b.name.startswith("clear_") or b.row_index is None:
+            continue
+        copies = np.arange(b.count) if wanted is None \
+            else np.flatnonzero(np.any(wanted[b.row_index], axis=0))
+        if not len(copies):
+            continue
+        f = laid.function(b).map(len(copies))
+        values = np.asarray(f(x[b.var_index[:, copies]], p[b.par_index[:, copies]]), float)
+        out[b.row_index[:, copies]] = values.reshape(b.row_index.shape[0], len(copies))
+    return out
+
+
+def screened_rows(laid, x: np.ndarray, p: np.ndarray, lbg: np.ndarray,
+                  by: str = "rows", slack: float | None = None) -> tuple[int, ...]:
+    """The clearance rows of ``laid``'s layout to leave out of a solve starting at ``x``
+    (parameters ``p``, lower bounds ``lbg`` over the layout's rows), sorted: by 'rows',
+    each row whose clearance exceeds its bound by more than ``slack`` [m] there; by
+    'pairs', every row of each column (a link shape against an obstacle, or a self
+    pair: at the points and between them) all of whose rows do (``slack`` default:
+    SCREEN). A row left out is evaluated on each solution (:func:`left_row_shortfall`)
+    and taken in where it falls short (:func:`rows_still_left_out`)."""
+    if by not in SCREENS:
+        raise ValueError(f"screening by {by!r}: expected one of {SCREENS}")
+    slack = SCREEN if slack is None else slack
+    lay = laid.layout
+    rows = lay.clearance_rows
+    if not rows:
+        return ()
+    margin = (clearance_row_values(laid, x, p) - np.asarray(lbg, float)) * UNIT
+    if by == "rows":
+        every = np.concatenate([r.ravel() for r in rows.values()])
+        return tuple(sorted(int(r) for r in every[margin[every] > slack]))
+    left = []
+    for j in range(rows["node"].shape[1]):
+        column = [rows["node"][:, j]] + ([rows["mid"][:, j]] if "mid" in rows else [])
+        if "interval" in rows:
+            column.append(rows["interval"][:, lay.clearance_pairs == j].ravel())
+        column = np.concatenate(column)
+        if np.all(margin[column] > slack):
+            left += column.tolist()
+    return tuple(sorted(int(r) for r in left))
+
+
+def left_row_shortfall(built, g: np.ndarray, lbg: np.ndarray) -> np.ndarray:
+    """The rows ``built`` leaves out whose value in ``g`` (over the layout's rows, those
+    left out evaluated by :func:`clearance_row_values`) falls short of its bound in
+    ``lbg``: exactly, where IPOPT meets a row in the NLP only to its tolerance."""
+    left = np.asarray(built.left, int)
+    if not len(left):
+        return left
+    g = np.asarray(g, float).ravel()
+    return left[~(g[left] >= np.asarray(lbg, float)[left])]
+
+
+def rows_still_left_out(built, g: np.ndarray, lbg: np.ndarray,
+                        short: np.ndarray) -> tuple[int, ...]:
+    """The rows ``built`` leaves out that stay out once some, ``short``, fell short at
+    a solution whose rows are ``g`` (over the layout's rows): those more than SCREEN
+    [m] beyond their bound in ``lbg`` there, ``short`` never among them."""
+    margin = (np.asarray(g, float).ravel() - np.asarray(lbg, float)) * UNIT
+    out = set(int(r) for r in short)
+    return tuple(int(r) for r in built.left if margin[r] > SCREEN and int(r) not in out)
+
+
 GIVEN_TOLERANCE = 1e-4  # [m]: the check's tolerance on a clearance (0.1 mm)
 
 
@@ -378,8 +471,9 @@ def tighten_clearance(extra: np.ndarray, check, margin: float) -> int:
     return int(np.count_nonzero(over))
 
 
-__all__ = ["KINDS", "SELF", "UNIT", "add_clearance_blocks", "clearance_groups",
-           "clearance_kernel_name", "clearance_kernels", "evaluated_kernels",
-           "fill_clearance_bounds", "obstacle_row_shortfall",
+__all__ = ["KINDS", "SCREEN", "SELF", "UNIT", "add_clearance_blocks", "clearance_groups",
+           "clearance_kernel_name", "clearance_kernels", "clearance_row_values",
+           "evaluated_kernels", "fill_clearance_bounds", "left_row_shortfall",
+           "obstacle_row_shortfall", "rows_still_left_out", "screened_rows",
            "split_bernstein",
            "tighten_clearance", "travel_bound_expr"]

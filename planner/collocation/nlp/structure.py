@@ -151,7 +151,8 @@ class Layout:
             rows by place and its parameters, appended after the rows and parameters
             above by its blocks (:meth:`planner.constraints.Constraint.blocks`).
         clearance_rows: the clearance's rows ('node', 'mid', 'interval'; also its
-            ``constraint_rows``); p_obstacle: by obstacle kind, (count, size) parameter
+            ``constraint_rows``); clearance_pairs: (w,) each interval column's column
+            at the points; p_obstacle: by obstacle kind, (count, size) parameter
             indices of each obstacle's numbers
             (:func:`planner.geometry.obstacle_parameters`), both laid out by the
             clearance's blocks (:mod:`planner.constraints.clearance`).
@@ -229,6 +230,7 @@ class Layout:
         self.constraint_rows: dict[str, dict[str, np.ndarray]] = {}
         self.p_constraint: dict = {}
         self.clearance_rows: dict[str, np.ndarray] = {}
+        self.clearance_pairs = np.zeros(0, int)
         self.p_obstacle: dict[str, np.ndarray] = {}
 
     def target_node(self, i: int) -> int:

@@ -23,6 +23,7 @@ The NLP:
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 
@@ -39,14 +40,50 @@ from planner.threads import limit_blas_threads
 
 
 @dataclass(eq=False)
+class LaidOut:
+    """The blocks of a structure's NLP laid over its mesh, not yet assembled (cheap: no
+    derivative is made, the compiled kernels are loaded from their libraries).
+
+    Attributes:
+        structure, layout, kernels: as :class:`BuiltNLP`'s; ``layout`` numbers every
+            row, those a screened NLP leaves out included.
+        blocks: every block, rows in the layout's numbering.
+        replace: by block name, the compiled (function, derivatives) evaluated instead
+            of its SX function.
+        note: how the kernels are evaluated (compiled or not).
+    """
+
+    structure: Structure
+    layout: Layout
+    kernels: Kernels
+    blocks: list[Block]
+    replace: dict
+    note: str
+
+    def function(self, block: Block) -> ca.Function:
+        """What the NLP evaluates ``block`` with: its compiled kernel, else its own."""
+        fast = self.replace.get(block.name)
+        return block.function if fast is None else fast[0]
+
+
+@dataclass(eq=False)
 class BuiltNLP:
     """A built NLP and what is needed to fill in and read its vectors.
+
+    The vectors the planner fills and reads (bounds, multipliers, constraint values)
+    follow the layout, every row of the structure in it. A screened NLP (``rows`` not
+    None) holds only some of the clearance rows in its g: :meth:`nlp_rows` and
+    :meth:`layout_rows` translate (:func:`planner.collocation.ipopt.run` does, at the
+    solver).
 
     Attributes:
         structure, layout, kernels: what it was built from.
         nlp: the assembled callbacks.
         build_time: wall time of the build [s].
         notes: how the kernels are evaluated (compiled or not).
+        laid: the blocks it was assembled from (every row of the layout).
+        rows: the layout rows its g holds, in order; None: every one.
+        left: the layout rows left out of it (empty: none).
     """
 
     structure: Structure
@@ -56,6 +93,24 @@ class BuiltNLP:
     build_time: float
     notes: list[str] = field(default_factory=list)
     solvers: dict = field(default_factory=dict)  # filled by planner.collocation.ipopt
+    laid: LaidOut | None = None
+    rows: np.ndarray | None = None
+    left: tuple[int, ...] = ()
+
+    def nlp_rows(self, values: np.ndarray) -> np.ndarray:
+        """A vector over the layout's rows as the NLP's g holds it."""
+        values = np.asarray(values, float).ravel()
+        return values if self.rows is None else values[self.rows]
+
+    def layout_rows(self, values: np.ndarray, fill: float = 0.0) -> np.ndarray:
+        """A vector over the NLP's g as the layout numbers it, ``fill`` on the rows left
+        out."""
+        values = np.asarray(values, float).ravel()
+        if self.rows is None:
+            return values
+        out = np.full(self.layout.ng, fill)
+        out[self.rows] = values
+        return out
 
     def make_solver(self, name: str, options: dict) -> ca.Function:
         """A new IPOPT solver of this NLP with ``options`` (CasADi nlpsol options); f
@@ -67,22 +122,69 @@ class BuiltNLP:
         return ca.nlpsol(f"collocation_{name}", "ipopt", self.nlp.oracle, opts)
 
 
-_BUILT = caches.cache("collocation.nlp", 16)
+# the built NLPs, and the blocks they are assembled from (cleared with them)
+_BUILT = caches.cache("collocation.nlp", 32)
 
 
-def is_built(structure: Structure) -> bool:
-    """Whether the NLP of ``structure`` is already built in this process."""
-    return structure in _BUILT
+def is_built(structure: Structure, left: tuple[int, ...] = ()) -> bool:
+    """Whether the NLP of ``structure`` (without the rows ``left``) is already built in
+    this process."""
+    return (structure, tuple(left)) in _BUILT
 
 
-def build_nlp(structure: Structure) -> BuiltNLP:
+def build_nlp(structure: Structure, left: tuple[int, ...] = ()) -> BuiltNLP:
     """The NLP of ``structure``, built on first use and then taken from the cache
-    ``collocation.nlp`` (see :mod:`planner.caches`)."""
-    return _BUILT.get_or_make(structure, lambda: _build(structure))
+    ``collocation.nlp`` (see :mod:`planner.caches`); without the layout rows ``left``
+    (clearance rows screened out: :func:`planner.collocation.nlp.clearance.
+    screened_rows`), each set its own NLP from the same laid-out blocks and compiled
+    kernels."""
+    key = (structure, tuple(int(r) for r in left))
+    return _BUILT.get_or_make(key, lambda: _build(structure, key[1]))
 
 
-def _build(s: Structure) -> BuiltNLP:
+def lay_out(structure: Structure) -> LaidOut:
+    """The blocks of ``structure``'s NLP over its layout (made once per process and
+    structure; kept in the cache ``collocation.nlp`` with the NLPs built from them)."""
+    return _BUILT.get_or_make(("laid out", structure), lambda: _lay_out(structure))
+
+
+def _build(s: Structure, left: tuple[int, ...] = ()) -> BuiltNLP:
     t0 = time.perf_counter()
+    laid = lay_out(s)
+    lay = laid.layout
+    if not left:
+        nlp = assemble(laid.blocks, lay.nx, lay.np, lay.ng, replace=laid.replace)
+        return BuiltNLP(s, lay, laid.kernels, nlp, time.perf_counter() - t0, [laid.note],
+                        laid=laid)
+    rows = np.setdiff1d(np.arange(lay.ng), np.asarray(left, int))
+    blocks = without_rows(laid.blocks, rows, lay.ng)
+    nlp = assemble(blocks, lay.nx, lay.np, len(rows), replace=laid.replace)
+    return BuiltNLP(s, lay, laid.kernels, nlp, time.perf_counter() - t0, [laid.note],
+                    laid=laid, rows=rows, left=left)
+
+
+def without_rows(blocks: list[Block], rows: np.ndarray, ng: int) -> list[Block]:
+    """``blocks`` with only the rows ``rows`` (layout numbering, sorted) in g, renumbered
+    in their order: an output of a left-out row gets the row index -1 (evaluated, not
+    in g), and a copy with every output left out is dropped."""
+    compact = np.full(ng, -1)
+    compact[rows] = np.arange(len(rows))
+    out = []
+    for b in blocks:
+        if b.row_index is None:
+            out.append(b)
+            continue
+        index = compact[b.row_index]
+        keep = np.any(index >= 0, axis=0)
+        if np.all(keep) and np.all(index >= 0):
+            out.append(dataclasses.replace(b, row_index=index))
+        elif np.any(keep):
+            out.append(Block(b.name, b.function, b.var_index[:, keep],
+                             b.par_index[:, keep], index[:, keep]))
+    return out
+
+
+def _lay_out(s: Structure) -> LaidOut:
     kernels = build_kernels(s.model, s.scheme)
     scheme = kernels.scheme
     defects = kernels.interval.size1_out(0)
@@ -139,8 +241,7 @@ def _build(s: Structure) -> BuiltNLP:
             fast = compiled_kernel(s.model, s.scheme, kname) if kname else None
         if fast is not None:
             replace[b.name] = fast
-    nlp = assemble(blocks, lay.nx, lay.np, lay.ng, replace=replace)
-    return BuiltNLP(s, lay, kernels, nlp, time.perf_counter() - t0, [note])
+    return LaidOut(s, lay, kernels, blocks, replace, note)
 
 
 def _linear(name: str, size: int, weighted: bool = False) -> ca.Function:
