@@ -241,3 +241,31 @@ def test_a_row_left_out_wrongly_is_taken_in(monkeypatch):
     _, full = planned("full", monkeypatch, unscreened)
     assert result.duration == pytest.approx(full.duration, rel=1e-6)
     assert exact_clearance(p, result) >= p.clearance - 1e-4
+
+
+def test_a_failed_screened_solve_is_solved_again_with_every_row(monkeypatch):
+    """A screened full solve that fails (made to here: its first solve reports an
+    iteration limit) is solved again from its guess with every row in the NLP: the plan
+    is the one without screening."""
+    from planner.collocation import method
+
+    solve = method.CollocationSolve._solve
+    failed = []
+
+    def failing(self, x0, warm, near=None):
+        att = solve(self, x0, warm, near)
+        if self.screen == "rows" and self.built.left and not failed:
+            failed.append(len(self.built.left))
+            return dataclasses.replace(att, status="Maximum_Iterations_Exceeded",
+                                       success=False)
+        return att
+
+    monkeypatch.setattr(method.CollocationSolve, "_solve", failing)
+    p = ball_problem()
+    result = planner.plan(p)
+    monkeypatch.undo()
+    assert failed and result.success, result.message
+    assert any("solved again from the guess with every row in" in n for n in result.notes)
+    _, full = planned("full", monkeypatch, unscreened)
+    assert result.duration == pytest.approx(full.duration, rel=1e-9)
+    assert exact_clearance(p, result) >= p.clearance - 1e-4

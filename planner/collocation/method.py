@@ -281,8 +281,14 @@ class CollocationSolve(MethodSolve):
         obstacles :attr:`left_out`, each one whose rows do not hold on the solution is
         taken into the NLP and the solve started again from this object's guess (which
         avoids every obstacle; the solution may run through the one taken in), until all
-        hold."""
+        hold. With clearance rows screened out (:attr:`screen`), those that fall short
+        on the solution are taken in and the solve repeated from it; a failed solve
+        (not one its progress callable stopped) is repeated from the guess with every
+        row in, as without screening."""
         att = self._attempt()
+        if self.built.left and not att.success and att.status != "User_Requested_Stop":
+            self._take_in_every_row()  # as the solve without screening would have gone
+            att = self._attempt(fresh=True)
         while att.success:
             late = self._uncertified(att) if self.left_out else ()
             if late:
@@ -331,8 +337,19 @@ class CollocationSolve(MethodSolve):
             self.build_time += time.perf_counter() - t0
         self.notes.append(
             f"clearance: {len(short)} clearance rows left out of the NLP (far from active "
-            f"at the start) fell short on a solution; {len(self.built.left)} of them are "
-            "still left out, the others taken in, and solved again from that solution")
+            "at the start) fell short on a solution: taken in with the left-out rows near "
+            f"active there ({len(self.built.left)} still left out), and solved again from "
+            "that solution")
+
+    def _take_in_every_row(self) -> None:
+        """Put every screened-out row into the NLP (after a failed solve)."""
+        t0 = time.perf_counter()
+        fresh = not is_built(self.built.structure)
+        self.built = build_nlp(self.built.structure)
+        if fresh:
+            self.build_time += time.perf_counter() - t0
+        self.notes.append("clearance: the solve with the rows far from active left out of "
+                          "the NLP failed; solved again from the guess with every row in")
 
     def _record(self, att: Attempt) -> None:
         self.attempts.append(att)

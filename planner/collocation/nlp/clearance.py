@@ -44,6 +44,14 @@ margins are bounds, set per solve (and raised per interval by the check between 
 The columns of ``lay.clearance_rows`` (and of the per-interval rows) are, in order: for
 each kind of :data:`KINDS` present, each obstacle of that kind (in the problem's order)
 and each moving shape; then the self pairs.
+
+A solve may leave out of its NLP the rows far from active at its start
+(:func:`screened_rows`; the built NLP holds the others, from the same blocks and
+compiled kernels: :func:`~planner.collocation.nlp.transcription.build_nlp`). They are
+evaluated on each solution by the kernels the NLP's rows are
+(:func:`clearance_row_values`), held to their bounds exactly
+(:func:`left_row_shortfall`), and taken in where one falls short
+(:func:`rows_still_left_out`).
 """
 
 from __future__ import annotations
