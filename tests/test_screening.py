@@ -246,7 +246,7 @@ def test_a_row_left_out_wrongly_is_taken_in(monkeypatch):
 def test_a_failed_screened_solve_is_solved_again_with_every_row(monkeypatch):
     """A screened full solve that fails (made to here: its first solve reports an
     iteration limit) is solved again from its guess with every row in the NLP: the plan
-    is the one without screening."""
+    is the one without screening (to 1e-7: IPOPT takes another path to it)."""
     from planner.collocation import method
 
     solve = method.CollocationSolve._solve
@@ -267,5 +267,5 @@ def test_a_failed_screened_solve_is_solved_again_with_every_row(monkeypatch):
     assert failed and result.success, result.message
     assert any("solved again from the guess with every row in" in n for n in result.notes)
     _, full = planned("full", monkeypatch, unscreened)
-    assert result.duration == pytest.approx(full.duration, rel=1e-9)
+    assert result.duration == pytest.approx(full.duration, rel=1e-7)
     assert exact_clearance(p, result) >= p.clearance - 1e-4
