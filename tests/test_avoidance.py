@@ -59,7 +59,7 @@ def test_the_ways_come_quickest_guess_first_and_a_much_slower_one_is_not_solved(
     assert estimates[1] > estimates[0] * (1.0 + GUESS_GAP)  # the ball's far side
     _, result = planned(BALL)
     assert result.success, result.message
-    assert any("not solved, their travels needing more than" in n for n in result.notes)
+    assert any("the others' travels needing more than" in n for n in result.notes)
 
 
 def test_a_far_obstacle_is_left_out_and_its_rows_hold_on_the_plan():

@@ -176,15 +176,31 @@ def exact_clearance(p, result) -> float:
     return float(exact.batch(result.trajectory.q_poly(t)).min())
 
 
-def planned(label: str, monkeypatch=None, patch=None):
+def planned(label: str, monkeypatch, patch=None):
+    """The ball's plan by the two solves (the points only, then in full from that
+    solution), each screened by ``by``: the ball has one way to solve, which is solved in
+    full from its guess unless that fails, so the tests of the second solve's screening
+    by rows make it fail (:func:`two_solves`)."""
     if label not in _PLANS:
+        two_solves(monkeypatch)
         if patch is not None:
             patch(monkeypatch)
         p = ball_problem()
         _PLANS[label] = (p, planner.plan(p))
-        if monkeypatch is not None:
-            monkeypatch.undo()
+        monkeypatch.undo()
     return _PLANS[label]
+
+
+def two_solves(monkeypatch):
+    """The solve in full from the guess fails at once: the two solves follow."""
+    from planner.collocation import avoidance
+    from planner.result import PlanResult, Status
+
+    def fails(problem, progress, motion, far, ways):
+        return PlanResult(success=False, status=Status.SOLVER_FAILED, message="made to fail",
+                          problem=problem, method="collocation")
+
+    monkeypatch.setattr(avoidance, "_solve_in_full", fails)
 
 
 def unscreened(monkeypatch):
@@ -207,9 +223,8 @@ def test_a_screened_plan_is_the_plan_without_screening(monkeypatch):
         sizes.append((len(left), built.nlp.ng))
         return built
 
-    monkeypatch.setattr(method, "build_nlp", spy)
-    p, screened = planned("screened")
-    monkeypatch.undo()
+    p, screened = planned("screened", monkeypatch,
+                          lambda m: m.setattr(method, "build_nlp", spy))
     _, full = planned("full", monkeypatch, unscreened)
     assert screened.success and full.success
     assert len(sizes) >= 2 and all(left > 0 for left, _ in sizes)
@@ -232,6 +247,7 @@ def test_a_row_left_out_wrongly_is_taken_in(monkeypatch):
             left = tuple(sorted(set(left) | set(every)))
         return left
 
+    two_solves(monkeypatch)
     monkeypatch.setattr(method, "screened_rows", wrongly)
     p = ball_problem()
     result = planner.plan(p)
@@ -260,6 +276,7 @@ def test_a_failed_screened_solve_is_solved_again_with_every_row(monkeypatch):
                                        success=False)
         return att
 
+    two_solves(monkeypatch)
     monkeypatch.setattr(method.CollocationSolve, "_solve", failing)
     p = ball_problem()
     result = planner.plan(p)
@@ -269,3 +286,38 @@ def test_a_failed_screened_solve_is_solved_again_with_every_row(monkeypatch):
     _, full = planned("full", monkeypatch, unscreened)
     assert result.duration == pytest.approx(full.duration, rel=1e-7)
     assert exact_clearance(p, result) >= p.clearance - 1e-4
+
+
+def test_one_way_is_solved_in_full_from_its_guess_and_a_failure_falls_back(monkeypatch):
+    """The ball has one way within the guesses' gap: it is solved in full from its guess
+    (the link pairs far from active screened out), to the optimum of the two solves
+    within IPOPT's tolerance, keeping the margin. When that solve fails, the two solves
+    follow and the iterations count all three."""
+    from planner.collocation import avoidance
+
+    p = ball_problem()
+    direct = planner.plan(p)
+    assert direct.success, direct.message
+    assert any("the quickest solved in full from its guess" in n for n in direct.notes)
+    assert not any("points only" in n for n in direct.notes)
+    assert exact_clearance(p, direct) >= p.clearance - 1e-4
+    _, two = planned("screened", monkeypatch)
+    assert any("solved first with the clearance at the points only" in n
+               for n in two.notes)
+    assert direct.duration == pytest.approx(two.duration, rel=1e-5)
+
+    real = avoidance._solve_in_full
+    spent = []
+
+    def failing(*args):
+        out = real(*args)
+        spent.append(out.iterations)
+        out.success = False
+        return out
+
+    monkeypatch.setattr(avoidance, "_solve_in_full", failing)
+    fallback = planner.plan(p)
+    monkeypatch.undo()
+    assert fallback.success and spent and spent[0] > 0
+    assert fallback.duration == pytest.approx(two.duration, rel=1e-9)
+    assert fallback.iterations == spent[0] + two.iterations

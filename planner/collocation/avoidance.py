@@ -15,7 +15,9 @@ path that differs from those already tried (by more than :data:`DISTINCT` in the
 joint-range-scaled maximum distance between the paths resampled by arc length) is a
 way around. The ways are ordered by what their joints' travels need (the guess's
 durations), the clearly slower ones left out, the others ranked by a cheap solve, and
-the best solved in full (:func:`solve_avoiding`). A phase with no collision-free path
+the best solved in full (:func:`solve_avoiding`). When only one way is left, nothing is
+ranked: it is solved in full from its guess at once (with IPOPT; from the cheap solve's
+solution if that fails). A phase with no collision-free path
 found is a failed result (status infeasible) naming the pair that blocks it.
 
 Obstacles that every guess keeps far from the links (:func:`far_obstacles`) are left out
@@ -240,7 +242,14 @@ def solve_avoiding(problem: Problem, *,
     """Plan ``problem`` (with obstacles) from a collision-free guess; with several ways
     around, the plan of the most promising one (see the module's docstring).
 
-    The ways come quickest guess first (:func:`ranked_guesses`). Each is first solved
+    The ways come quickest guess first (:func:`ranked_guesses`). When the quickest is the
+    only one within :data:`GUESS_GAP` (or the only one), the full problem is solved from
+    its guess straight away (IPOPT only): a solve of the clearance at the points only
+    first would rank nothing, and the full solve from that solution's start near the
+    optimum took more iterations than from the guess (the ball of the obstacle
+    benchmark at 30 to 100 intervals: 74-99 against 36-43 with the cheap solve; the
+    pillar 99 against 140, and there the cheap solve's way leads to an optimum 2.4e-4
+    shorter). Only if that fails does the rest below follow. Otherwise each is first solved
     with the clearance at the collocation points only (a cheap NLP: tens of iterations;
     a further way capped at :data:`ALTERNATIVE_ITERATIONS`), except, once one has
     solved, those whose guess needs more than :data:`GUESS_GAP` longer than the
@@ -263,12 +272,20 @@ def solve_avoiding(problem: Problem, *,
                           problem=problem, method="collocation",
                           notes=["no collision-free initial path"])
     far = far_obstacles(problem, motions) if method is CollocationSolve else ()
+    if method is CollocationSolve and (len(ways) == 1 or ways[1][0] > ways[0][0] * (
+            1.0 + GUESS_GAP)):  # one way to solve: in full, from its guess
+        direct = _solve_in_full(problem, progress, motions[0], far, len(ways))
+        if direct.success:
+            return direct
+        first_try = direct.iterations
+    else:
+        first_try = 0
     options = problem.collocation
     points_only = dataclasses.replace(problem, collocation=dataclasses.replace(
         options, clearance_between_points=False)) if options.clearance_between_points \
         else problem
     ranked = []  # (objective or inf, k, the points-only solve)
-    spent = 0
+    spent = first_try
     for k, (estimate, motion) in enumerate(ways):
         if any(np.isfinite(r[0]) for r in ranked) \
                 and estimate > ways[0][0] * (1.0 + GUESS_GAP):
@@ -321,14 +338,42 @@ def solve_avoiding(problem: Problem, *,
                f"; {len(motions) - solved} not solved, their travels needing more than "
                f"{100 * GUESS_GAP:g} % longer than the quickest way's"))
     if far:
-        chosen.notes.append(
-            f"clearance: {len(far)} of {len(problem.obstacles)} obstacles farther than "
-            f"{FAR:g} m beyond the margin from every guess left out of the NLP; their rows "
-            "(at the points and between them) evaluated on every solution instead, and an "
-            "obstacle taken in where they did not hold")
+        chosen.notes.append(_far_note(far, problem))
     if len(tried) > 1:
         chosen.solve_time = sum(r.solve_time for r in tried)
     return chosen
+
+
+def _solve_in_full(problem: Problem, progress: Callable[[dict], None] | None,
+                   motion, far: tuple[int, ...], ways: int) -> PlanResult:
+    """The full problem (the bound between points, the check, mesh refinement) solved
+    from ``motion``, the guess of the only way to solve, with IPOPT (far obstacles and
+    the clearance rows far from active left out, as in :func:`solve_avoiding`)."""
+    from planner.collocation.method import CollocationSolve
+
+    solve = CollocationSolve(problem, progress=progress, motion=motion, **left(far),
+                             **screened(CollocationSolve, "pairs"))
+    result = solve.run()
+    if not result.success:
+        return result
+    result.notes += motion.notes
+    if ways > 1:
+        result.notes.append(
+            f"avoidance: {ways} ways around the obstacles; the quickest solved in full "
+            f"from its guess, the others' travels needing more than {100 * GUESS_GAP:g} % "
+            "longer")
+    else:
+        result.notes.append("avoidance: solved in full from the guess")
+    if far:
+        result.notes.append(_far_note(far, problem))
+    return result
+
+
+def _far_note(far: tuple[int, ...], problem: Problem) -> str:
+    return (f"clearance: {len(far)} of {len(problem.obstacles)} obstacles farther than "
+            f"{FAR:g} m beyond the margin from every guess left out of the NLP; their rows "
+            "(at the points and between them) evaluated on every solution instead, and an "
+            "obstacle taken in where they did not hold")
 
 
 def left(indices: tuple[int, ...]) -> dict:
