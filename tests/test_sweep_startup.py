@@ -16,7 +16,9 @@ import pytest
 from sweep_cases import ROOT, reference, write_base, write_sweep
 
 import planner
+from planner import interrupts
 from planner.errors import InputError
+from planner.export import background
 from planner.sweeps import runner
 from planner.sweeps.worker import CaseOutcome, failed_row, warm_up
 
@@ -124,3 +126,51 @@ def test_a_case_whose_files_are_not_kept_computes_no_baseline(tmp_path):
             "assert meta['baseline']['duration'] > 0 and 'toppra' in sys.modules\n"
             "assert kept.row['duration'] == row['duration']\n")
     run_python(code)
+
+
+def _handlers(_: int) -> tuple:
+    import signal
+
+    from planner import interrupts
+
+    return (signal.getsignal(signal.SIGINT) is signal.SIG_IGN,
+            signal.getsignal(signal.SIGTERM) is signal.SIG_DFL, list(interrupts.received))
+
+
+def test_local_workers_are_forked_where_this_process_can_fork(monkeypatch):
+    monkeypatch.delenv("PLANNER_NO_FORK", raising=False)
+    if not (sys.platform.startswith("linux") and background.can_fork()):
+        pytest.skip("this process cannot fork (threads running, or not Linux)")
+    assert runner.start_method() == "fork"
+    monkeypatch.setenv("PLANNER_NO_FORK", "1")
+    assert runner.start_method() == "spawn"
+
+
+def test_a_forked_worker_leaves_ctrl_c_to_its_parent_and_ends_on_sigterm(monkeypatch):
+    """Forked inside the CLI's signal handling (SIGTERM raising KeyboardInterrupt, a
+    signal noted), a worker still ignores SIGINT, ends on SIGTERM as a fresh process
+    would, and has no signal noted."""
+    monkeypatch.delenv("PLANNER_NO_FORK", raising=False)
+    if runner.start_method() != "fork":
+        pytest.skip("this process cannot fork (threads running, or not Linux)")
+    with interrupts.catching() as received:
+        received.append(15)  # as if noted before (a worker must not act on it)
+        pool = runner._local_pool(1)
+        try:
+            assert pool.submit(_handlers, 0).result(timeout=120) == (True, True, [])
+        finally:
+            runner._shutdown(pool, kill=True)
+    assert multiprocessing.active_children() == []
+
+
+def test_forked_and_spawned_workers_give_the_same_rows(tmp_path, monkeypatch):
+    write_base(tmp_path)
+    path = write_sweep(tmp_path, {"limits.velocity_scale": [1.0, 0.7]})
+    monkeypatch.delenv("PLANNER_NO_FORK", raising=False)
+    forked = planner.sweep(path, tmp_path / "forked", workers=2, figure=False)
+    monkeypatch.setenv("PLANNER_NO_FORK", "1")
+    spawned = planner.sweep(path, tmp_path / "spawned", workers=2, figure=False)
+    assert [r["success"] for r in forked.rows] == [True, True]
+    assert ([(r["duration"], r["effort_integral"], r["worst_usage"]) for r in forked.rows]
+            == [(r["duration"], r["effort_integral"], r["worst_usage"]) for r in spawned.rows])
+    assert multiprocessing.active_children() == []

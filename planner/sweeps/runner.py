@@ -1,16 +1,19 @@
 """Running a sweep on any :class:`concurrent.futures.Executor`: validate every case,
 skip the rows an earlier run left, run the rest, write each row as it comes.
 
-With no executor, the cases run on local worker processes that live for the whole sweep
-(started with ``spawn``, so that a worker receives only pickled data, as it would on
-another machine). They are started as soon as the sweep file is read, so that their
-start-up (the interpreter, the planner, scipy and toppra) runs while this process
-validates the cases; one case more than there are workers is submitted at a time, so
-that a worker never waits for this process between two cases; and this process imports
-what it needs for ``sweep.png`` once a core is left spare by the workers. A case that
-kills its worker process is that case's row (``worker_lost``): the pool is started
-again, and the cases that were running beside it are run again one at a time until the
-one that broke it is known.
+With no executor, the cases run on local worker processes that live for the whole sweep.
+They are started as soon as the sweep file is read, so that their start-up runs while
+this process validates the cases: on Linux, in a process that can fork safely (see
+:func:`start_method`), they are forked from it and inherit its interpreter and the
+planner it has imported (half of a spawned worker's start-up CPU; they still import
+scipy themselves, beside the validation); elsewhere they are started with ``spawn``
+(the interpreter, the planner and scipy, each). Either way a worker receives its cases
+only as pickled data, as it would on another machine. One case more than there are
+workers is submitted at a time, so that a worker never waits for this process between
+two cases; and this process imports what it needs for ``sweep.png`` once a core is left
+spare by the workers. A case that kills its worker process is that case's row
+(``worker_lost``): the pool is started again, and the cases that were running beside it
+are run again one at a time until the one that broke it is known.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ import concurrent.futures as cf
 import multiprocessing
 import os
 import shutil
+import sys
 import tempfile
 import time
 from collections import Counter, deque
@@ -381,8 +385,17 @@ def _lost(i: int, exc: BaseException | None) -> CaseOutcome:
 
 def _local_pool(workers: int) -> cf.ProcessPoolExecutor:
     return cf.ProcessPoolExecutor(max_workers=workers,
-                                  mp_context=multiprocessing.get_context("spawn"),
+                                  mp_context=multiprocessing.get_context(start_method()),
                                   initializer=ignore_interrupts)
+
+
+def start_method() -> str:
+    """How local worker processes start: ``fork`` on Linux when this process runs no
+    other thread (see :func:`planner.export.background.can_fork`; ``PLANNER_NO_FORK=1``
+    says no), else ``spawn``. (A pool started again after a lost worker asks again.)"""
+    from planner.export import background
+
+    return "fork" if sys.platform.startswith("linux") and background.can_fork() else "spawn"
 
 
 class _StartedPool:

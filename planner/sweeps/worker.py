@@ -21,6 +21,7 @@ import atexit
 import contextlib
 import hashlib
 import math
+import multiprocessing.util
 import os
 import shutil
 import tempfile
@@ -192,6 +193,10 @@ def _private_folder() -> Path:
     if not _PRIVATE:
         _PRIVATE.append(Path(tempfile.mkdtemp(prefix="planner-sweep-")))
         atexit.register(shutil.rmtree, _PRIVATE[0], True)
+        # a forked local worker ends without the atexit handlers, after multiprocessing's
+        # own finalizers
+        multiprocessing.util.Finalize(None, shutil.rmtree, args=(_PRIVATE[0], True),
+                                      exitpriority=0)
     return _PRIVATE[0]
 
 
@@ -207,14 +212,19 @@ def _trajectory_files(result) -> dict[str, bytes]:
 
 def ignore_interrupts() -> None:
     """Initializer of local worker processes: Ctrl-C is the parent's to handle (it stops
-    the workers itself), so a worker does not print a traceback of its own; what every
+    the workers itself), so a worker does not print a traceback of its own, and SIGTERM
+    (the parent's way to stop a worker at once) ends it as in a fresh process, even when
+    it was forked from a parent that turns SIGTERM into KeyboardInterrupt; what every
     case needs is imported now, and the process's exit skips the garbage collector's
     pass (:mod:`planner.quick_exit`)."""
     import signal
 
+    from planner import interrupts
     from planner.quick_exit import skip_collection_at_exit
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    interrupts.received.clear()  # (a forked worker's copy of its parent's)
     # the pool's shutdown waits for its workers to exit: an exit without the
     # collector's pass over everything the cases built
     skip_collection_at_exit()
