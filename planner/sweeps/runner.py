@@ -10,10 +10,13 @@ scipy themselves, beside the validation); elsewhere they are started with ``spaw
 (the interpreter, the planner and scipy, each). Either way a worker receives its cases
 only as pickled data, as it would on another machine. One case more than there are
 workers is submitted at a time, so that a worker never waits for this process between
-two cases; and this process imports what it needs for ``sweep.png`` once a core is left
-spare by the workers. A case that kills its worker process is that case's row
-(``worker_lost``): the pool is started again, and the cases that were running beside it
-are run again one at a time until the one that broke it is known.
+two cases. ``sweep.png`` is drawn by a child forked at the start
+(:mod:`planner.sweeps.drawer`), which imports matplotlib and draws a first picture
+beside the cases; where it cannot fork, this process imports what it needs for the
+picture once a core is left spare by the workers, and draws it at the end. A case that
+kills its worker process is that case's row (``worker_lost``): the pool is started
+again, and the cases that were running beside it are run again one at a time until the
+one that broke it is known.
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ from pathlib import Path
 from typing import Any
 
 from planner.errors import InputError, PlannerError
+from planner.sweeps.drawer import Drawer, start_drawer
 from planner.sweeps.progress import Counts
 from planner.sweeps.spec import Sweep, case_error, plain, read_sweep, validate_scenario
 from planner.sweeps.table import (
@@ -148,20 +152,28 @@ def sweep(spec: str | os.PathLike | Sweep, out: str | os.PathLike | None = None,
     """
     started = time.monotonic()
     sw = spec if isinstance(spec, Sweep) else read_sweep(spec, overrides)
-    # the local workers start now: their start-up (interpreter, imports) runs while
-    # this process validates the cases
-    pool = _started_pool(workers) if executor is None and sw.size else None
+    # the child that draws sweep.png is forked first, while this process runs no other
+    # thread (the pool starts one)
+    drawer = start_drawer(sw) if figure and sw.size else None
     try:
-        return _sweep(sw, out, started, pool, executor=executor, workers=workers,
-                      in_flight=in_flight, keep=keep, cases=cases, progress=progress,
-                      figure=figure, task=task)
+        # the local workers start now: their start-up (interpreter, imports) runs while
+        # this process validates the cases
+        pool = _started_pool(workers) if executor is None and sw.size else None
+        try:
+            return _sweep(sw, out, started, pool, executor=executor, workers=workers,
+                          in_flight=in_flight, keep=keep, cases=cases, progress=progress,
+                          figure=figure, task=task, drawer=drawer)
+        finally:
+            if pool is not None:
+                pool.release()
     finally:
-        if pool is not None:
-            pool.release()
+        if drawer is not None:
+            drawer.close()
 
 
 def _sweep(sw: Sweep, out, started: float, pool: _StartedPool | None, *, executor, workers,
-           in_flight, keep, cases, progress, figure, task) -> SweepResult:
+           in_flight, keep, cases, progress, figure, task, drawer: Drawer | None = None
+           ) -> SweepResult:
     problems, values = [], {}
     reading = getattr(progress, "validating", None)
     for case, problem in _validated(sw, sw.iter_cases()):  # one case in memory at a time
@@ -230,9 +242,11 @@ def _sweep(sw: Sweep, out, started: float, pool: _StartedPool | None, *, executo
         progress(counts())
     try:
         if todo:
+            if drawer is not None:
+                drawer.prepare()  # its import and first picture, beside the cases
             _run(todo, make_task, finished, report, executor=executor, workers=workers,
                  in_flight=in_flight, task=task, pool=pool,
-                 spare=_figure_imports if figure else None)
+                 spare=_figure_imports if figure and drawer is None else None)
     except KeyboardInterrupt:
         write_table(folder, header, rows)
         raise SweepInterrupted(counts(), table) from None
@@ -242,9 +256,13 @@ def _sweep(sw: Sweep, out, started: float, pool: _StartedPool | None, *, executo
     result = SweepResult(sweep=sw, folder=folder, table=table, rows=parsed, ran=ran,
                          resumed=resumed)
     if figure and parsed:
-        from planner.sweeps.figure import write_figure
+        if drawer is not None:
+            drawer.draw(parsed, folder / FIGURE).wait()  # the child's failure is raised
+            result.figure = folder / FIGURE
+        else:
+            from planner.sweeps.figure import write_figure
 
-        result.figure = write_figure(sw, parsed, folder / FIGURE)
+            result.figure = write_figure(sw, parsed, folder / FIGURE)
     result.elapsed = time.monotonic() - started
     return result
 
