@@ -7,8 +7,10 @@ from __future__ import annotations
 import concurrent.futures as cf
 import json
 import os
+import signal
 import subprocess
 import sys
+import time
 
 import pytest
 from sweep_cases import GOALS, ROOT, write_base, write_sweep
@@ -28,15 +30,28 @@ KINDS = [
 ]
 
 
+ALONE = "PLANNER_TEST_ALONE"
+
+
 @pytest.fixture(autouse=True)
-def forking(monkeypatch):
+def forking(request, monkeypatch):
+    """Each test needs a process that can fork: where earlier tests left threads running
+    (a Dask cluster's), it runs by itself in a fresh interpreter instead."""
     monkeypatch.delenv("PLANNER_NO_FORK", raising=False)
-    if not background.can_fork():
+    if background.can_fork():
+        return
+    if os.environ.get(ALONE):
         pytest.skip("this process cannot fork (threads running)")
+    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider",
+                           f"{request.node.path}::{request.node.name}"],
+                          capture_output=True, text=True, cwd=ROOT, timeout=600,
+                          env={**os.environ, ALONE: "1", "PLANNER_NO_FORK": ""})
+    assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]
+    pytest.skip("passed by itself in a fresh interpreter (threads of earlier tests run here)")
 
 
 def _rows(sw) -> list[dict]:
-    """Rows with results other than the drawer's made-up ones, the second one failed."""
+    """Made-up results of every case, the second one failed."""
     header = columns(sw.keys)
     rows = []
     for i in range(sw.size):
@@ -58,7 +73,7 @@ def test_the_childs_picture_is_that_of_a_fresh_process(tmp_path):
         assert figure.picture_kind(sw) == name
         child = drawer.start_drawer(sw)
         assert child is not None
-        child.prepare()  # the made-up first picture, then the real one
+        child.prepare()  # matplotlib imported before the rows come
         child.draw(_rows(sw), tmp_path / f"{name}_child.png").wait()
     # the same rows drawn by write_figure in a fresh interpreter, once each
     code = ("import json, sys\n"
@@ -139,3 +154,45 @@ def test_a_sweep_draws_its_picture_in_the_child(tmp_path, monkeypatch):
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           cwd=ROOT, timeout=300, env={**os.environ, "PLANNER_NO_FORK": ""})
     assert proc.returncode == 0, proc.stderr
+
+
+def _running(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/self/stat"), reason="needs /proc")
+def test_a_waiting_child_ends_when_the_sweeps_process_is_killed(tmp_path):
+    write_base(tmp_path)
+    sw = read_sweep(write_sweep(tmp_path, {"payload.mass": [0.0, 1.0]}))
+    read_fd, write_fd = os.pipe()
+    middle = os.fork()
+    if middle == 0:  # the sweep's process, killed while its child waits
+        code = 1
+        try:
+            os.close(read_fd)
+            child = drawer.start_drawer(sw)
+            holder = os.fork()  # a worker forked after it holds its pipe too
+            if holder == 0:
+                os.close(write_fd)
+                time.sleep(60)
+                os._exit(0)
+            os.write(write_fd, f"{child._pid} {holder}".encode())
+            code = 0
+        finally:
+            os._exit(code)
+    os.close(write_fd)
+    with os.fdopen(read_fd) as f:
+        pid, holder = (int(x) for x in f.read().split())
+    os.waitpid(middle, 0)
+    try:
+        deadline = time.monotonic() + 10 * drawer.PARENT_CHECK + 5
+        while _running(pid) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert _running(holder)  # the pipe was held open
+        assert not _running(pid)
+    finally:
+        os.kill(holder, signal.SIGKILL)

@@ -1,18 +1,17 @@
 """Drawing ``sweep.png`` in a process forked at the sweep's start.
 
-Matplotlib's import and a process's first drawing cost more than the drawings after it
-(its fonts, its text layout): on the reference sweep about 0.6 s of CPU for the import
-and 0.5 s for a first picture against 0.3 s for the next. Drawn by the sweep's own
-process they come after the last case, when nothing else is left to run.
-:func:`start_drawer`, called as soon as the sweep file is read (before the worker
-processes start, while this process runs no other thread), forks a child that waits:
-:meth:`Drawer.prepare`, called when the cases are about to run, has it import
-matplotlib and draw a picture of the same kind from made-up rows into memory (thrown
-away) on a core the workers leave or beside them; :meth:`Drawer.draw` hands it the
-table's rows once every case is done, and it writes ``sweep.png``, the same bytes as
+Drawn by the sweep's own process, the picture's matplotlib import (about 0.5 to 0.7 s
+of CPU) and its drawing (0.15 to 0.2 s) come after the last case. :func:`start_drawer`,
+called as soon as the sweep file is read (before the worker processes start, while this
+process runs no other thread), forks a child that waits: :meth:`Drawer.prepare`, called
+when the cases are about to run, has it import matplotlib then, on a core the workers
+leave or beside them; :meth:`Drawer.draw` hands it the table's rows once every case is
+done, and it writes ``sweep.png``, the same bytes as
 :func:`planner.sweeps.figure.write_figure` in this process. The child inherits the
 sweep through the fork; only the rows and the file name travel through a pipe, and only
 the child's failure comes back (re-raised by :meth:`planner.export.background.Job.wait`).
+(A first picture drawn beforehand from made-up rows, thrown away, was tried: it made the
+real one no faster.)
 
 Where forking is not possible or not safe (see
 :func:`planner.export.background.can_fork`), :func:`start_drawer` returns None and the
@@ -23,9 +22,9 @@ from __future__ import annotations
 
 import contextlib
 import importlib
-import io
 import os
 import pickle
+import select
 import signal
 from pathlib import Path
 from typing import Any
@@ -36,7 +35,9 @@ from planner.sweeps.spec import Sweep
 # what drawing sweep.png imports (the figure and its canvas, not pyplot)
 IMPORTS = ("matplotlib.figure", "matplotlib.backends.backend_agg")
 _PREPARE, _DRAW = b"p", b"d"
-SAMPLE_CASES = 4  # made-up rows of the first picture (thrown away)
+# [s] between the waiting child's checks that the sweep's process is still there (the
+# worker processes forked after it hold its pipe too: no end-of-file when it dies)
+PARENT_CHECK = 1.0
 
 
 class Drawer:
@@ -47,7 +48,7 @@ class Drawer:
         self._prepared = False
 
     def prepare(self) -> None:
-        """Have the child import matplotlib and draw its first picture now (once)."""
+        """Have the child import matplotlib now (once)."""
         if not self._prepared and self._job_fd >= 0:
             self._prepared = True
             with contextlib.suppress(OSError):  # a child that is gone: draw() says so
@@ -102,58 +103,45 @@ def start_drawer(sweep: Sweep) -> Drawer | None:
 
 def _child(sweep: Sweep, job_fd: int, done_fd: int) -> None:
     code = 0
+    parent = os.getppid()
     try:
-        with os.fdopen(job_fd, "rb") as f:
-            while True:
-                kind = f.read(1)
-                if kind == _PREPARE:
-                    prepare(sweep)
-                    continue
-                if kind == _DRAW:
+        while True:
+            ready, _, _ = select.select([job_fd], [], [], PARENT_CHECK)
+            if not ready:
+                if os.getppid() != parent:  # the sweep's process was killed
+                    break
+                continue
+            kind = os.read(job_fd, 1)
+            if kind == _PREPARE:
+                with contextlib.suppress(Exception):  # the drawing says what is wrong
+                    prepare()
+                continue
+            if kind == _DRAW:
+                with os.fdopen(job_fd, "rb") as f:
                     rows, path = pickle.load(f)
-                    try:
-                        from planner.sweeps.figure import write_figure
+                try:
+                    from planner.sweeps.figure import write_figure
 
-                        write_figure(sweep, rows, Path(path))
-                    except BaseException as exc:  # noqa: BLE001 - every failure goes to the parent
-                        code = 1
-                        with os.fdopen(done_fd, "wb") as out:
-                            out.write(background.pickled_error(exc))
-                break  # drawn, or the parent closed the pipe: nothing to draw
+                    write_figure(sweep, rows, Path(path))
+                except BaseException as exc:  # noqa: BLE001 - every failure goes to the parent
+                    code = 1
+                    with os.fdopen(done_fd, "wb") as out:
+                        out.write(background.pickled_error(exc))
+            break  # drawn, or the parent closed the pipe: nothing to draw
     except BaseException:  # noqa: BLE001 - a broken pipe: the parent sees the status
         code = 2
     finally:
         os._exit(code)
 
 
-def prepare(sweep: Sweep) -> None:
-    """Import what drawing ``sweep``'s picture needs and draw a picture of its kind from
-    made-up rows, thrown away; any failure is left to the real drawing to report."""
-    try:
-        for name in IMPORTS:
+def prepare() -> None:
+    """Import what drawing a sweep's picture needs; a failure is left to the drawing to
+    report."""
+    for name in IMPORTS:
+        try:
             importlib.import_module(name)
-        from planner.sweeps.figure import write_figure
-
-        write_figure(sweep, sample_rows(sweep), io.BytesIO())
-    except Exception:  # noqa: BLE001 - the real drawing says what is wrong
-        return
+        except ImportError:
+            return
 
 
-def sample_rows(sweep: Sweep) -> list[dict[str, Any]]:
-    """Parsed table rows of the sweep's first cases with made-up results, one of them
-    failed (so that every element of the picture is drawn once)."""
-    from planner.sweeps.table import columns, format_row, parse_row
-    from planner.sweeps.worker import failed_row
-
-    header = columns(sweep.keys)
-    rows = []
-    for i in range(min(SAMPLE_CASES, sweep.size)):
-        row = failed_row("failed", "made up")
-        if i:
-            row.update(success=True, status="solved", duration=1.0 + 0.1 * i,
-                       effort_integral=0.5 + 0.05 * i, worst_usage=1.0, solve_time=0.1)
-        rows.append(parse_row(header, format_row(i, sweep.case(i).value_texts(), row)))
-    return rows
-
-
-__all__ = ["Drawer", "prepare", "sample_rows", "start_drawer"]
+__all__ = ["Drawer", "prepare", "start_drawer"]

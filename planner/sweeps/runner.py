@@ -11,8 +11,8 @@ scipy themselves, beside the validation); elsewhere they are started with ``spaw
 only as pickled data, as it would on another machine. One case more than there are
 workers is submitted at a time, so that a worker never waits for this process between
 two cases. ``sweep.png`` is drawn by a child forked at the start
-(:mod:`planner.sweeps.drawer`), which imports matplotlib and draws a first picture
-beside the cases; where it cannot fork, this process imports what it needs for the
+(:mod:`planner.sweeps.drawer`), which imports matplotlib beside the cases and draws
+the picture at the end; where it cannot fork, this process imports what it needs for the
 picture once a core is left spare by the workers, and draws it at the end. A case that
 kills its worker process is that case's row (``worker_lost``): the pool is started
 again, and the cases that were running beside it are run again one at a time until the
@@ -36,6 +36,7 @@ from typing import Any
 
 from planner.errors import InputError, PlannerError
 from planner.sweeps.drawer import Drawer, start_drawer
+from planner.sweeps.drawer import prepare as figure_imports
 from planner.sweeps.progress import Counts
 from planner.sweeps.spec import Sweep, case_error, plain, read_sweep, validate_scenario
 from planner.sweeps.table import (
@@ -243,10 +244,10 @@ def _sweep(sw: Sweep, out, started: float, pool: _StartedPool | None, *, executo
     try:
         if todo:
             if drawer is not None:
-                drawer.prepare()  # its import and first picture, beside the cases
+                drawer.prepare()  # its import, beside the cases
             _run(todo, make_task, finished, report, executor=executor, workers=workers,
                  in_flight=in_flight, task=task, pool=pool,
-                 spare=_figure_imports if figure and drawer is None else None)
+                 spare=figure_imports if figure and drawer is None else None)
     except KeyboardInterrupt:
         write_table(folder, header, rows)
         raise SweepInterrupted(counts(), table) from None
@@ -441,18 +442,6 @@ class _StartedPool:
 def _started_pool(workers: int | None) -> _StartedPool | None:
     n = workers or default_workers()
     return _StartedPool(n) if n >= 1 else None  # (0: the run says it is wrong)
-
-
-def _figure_imports() -> None:
-    """What drawing ``sweep.png`` imports, so that the end of the sweep does not wait
-    for it."""
-    import importlib
-
-    for name in ("matplotlib.figure", "matplotlib.backends.backend_agg"):
-        try:
-            importlib.import_module(name)
-        except ImportError:  # drawing says so
-            return
 
 
 def _shutdown(pool: cf.Executor, kill: bool = False) -> None:
