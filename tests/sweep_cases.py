@@ -87,3 +87,29 @@ def report_reuse(task: CaseTask):
     outcome = run_case(task)
     outcome.row["message"] = f"pid={os.getpid()} built_before={built_before}"
     return outcome
+
+
+ALONE = "PLANNER_TEST_ALONE"
+
+
+def alone_if_threads(request) -> None:
+    """For a test that needs a process that can fork: where earlier tests left threads
+    running (a Dask cluster's), run it by itself in a fresh interpreter instead, and skip
+    it here once it passed there."""
+    import subprocess
+    import sys
+
+    import pytest
+
+    from planner.export import background
+
+    if background.can_fork():
+        return
+    if os.environ.get(ALONE):
+        pytest.skip("this process cannot fork (threads running)")
+    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider",
+                           f"{request.node.path}::{request.node.name}"],
+                          capture_output=True, text=True, cwd=ROOT, timeout=600,
+                          env={**os.environ, ALONE: "1", "PLANNER_NO_FORK": ""})
+    assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]
+    pytest.skip("passed by itself in a fresh interpreter (threads of earlier tests run here)")

@@ -13,10 +13,9 @@ import sys
 import time
 
 import pytest
-from sweep_cases import GOALS, ROOT, write_base, write_sweep
+from sweep_cases import GOALS, ROOT, alone_if_threads, write_base, write_sweep
 
 import planner
-from planner.export import background
 from planner.sweeps import drawer, figure, read_sweep
 from planner.sweeps.table import columns, format_row, parse_row
 from planner.sweeps.worker import CaseOutcome, failed_row
@@ -30,24 +29,11 @@ KINDS = [
 ]
 
 
-ALONE = "PLANNER_TEST_ALONE"
-
-
 @pytest.fixture(autouse=True)
 def forking(request, monkeypatch):
-    """Each test needs a process that can fork: where earlier tests left threads running
-    (a Dask cluster's), it runs by itself in a fresh interpreter instead."""
+    """Each test needs a process that can fork (see :func:`sweep_cases.alone_if_threads`)."""
     monkeypatch.delenv("PLANNER_NO_FORK", raising=False)
-    if background.can_fork():
-        return
-    if os.environ.get(ALONE):
-        pytest.skip("this process cannot fork (threads running)")
-    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider",
-                           f"{request.node.path}::{request.node.name}"],
-                          capture_output=True, text=True, cwd=ROOT, timeout=600,
-                          env={**os.environ, ALONE: "1", "PLANNER_NO_FORK": ""})
-    assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]
-    pytest.skip("passed by itself in a fresh interpreter (threads of earlier tests run here)")
+    alone_if_threads(request)
 
 
 def _rows(sw) -> list[dict]:

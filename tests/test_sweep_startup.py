@@ -13,12 +13,11 @@ import threading
 import time
 
 import pytest
-from sweep_cases import ROOT, reference, write_base, write_sweep
+from sweep_cases import ROOT, alone_if_threads, reference, write_base, write_sweep
 
 import planner
 from planner import interrupts
 from planner.errors import InputError
-from planner.export import background
 from planner.sweeps import runner
 from planner.sweeps.worker import CaseOutcome, failed_row, warm_up
 
@@ -137,22 +136,27 @@ def _handlers(_: int) -> tuple:
             signal.getsignal(signal.SIGTERM) is signal.SIG_DFL, list(interrupts.received))
 
 
-def test_local_workers_are_forked_where_this_process_can_fork(monkeypatch):
+@pytest.fixture
+def forking(request, monkeypatch):
+    """The test needs a process that can fork (see :func:`sweep_cases.alone_if_threads`)."""
     monkeypatch.delenv("PLANNER_NO_FORK", raising=False)
-    if not (sys.platform.startswith("linux") and background.can_fork()):
-        pytest.skip("this process cannot fork (threads running, or not Linux)")
+    if not sys.platform.startswith("linux"):
+        pytest.skip("workers are forked on Linux only")
+    alone_if_threads(request)
+
+
+def test_local_workers_are_forked_where_this_process_can_fork(monkeypatch, forking):
     assert runner.start_method() == "fork"
     monkeypatch.setenv("PLANNER_NO_FORK", "1")
     assert runner.start_method() == "spawn"
 
 
-def test_a_forked_worker_leaves_ctrl_c_to_its_parent_and_ends_on_sigterm(monkeypatch):
+def test_a_forked_worker_leaves_ctrl_c_to_its_parent_and_ends_on_sigterm(monkeypatch,
+                                                                          forking):
     """Forked inside the CLI's signal handling (SIGTERM raising KeyboardInterrupt, a
     signal noted), a worker still ignores SIGINT, ends on SIGTERM as a fresh process
     would, and has no signal noted."""
-    monkeypatch.delenv("PLANNER_NO_FORK", raising=False)
-    if runner.start_method() != "fork":
-        pytest.skip("this process cannot fork (threads running, or not Linux)")
+    assert runner.start_method() == "fork"
     with interrupts.catching() as received:
         received.append(15)  # as if noted before (a worker must not act on it)
         pool = runner._local_pool(1)
@@ -163,10 +167,10 @@ def test_a_forked_worker_leaves_ctrl_c_to_its_parent_and_ends_on_sigterm(monkeyp
     assert multiprocessing.active_children() == []
 
 
-def test_forked_and_spawned_workers_give_the_same_rows(tmp_path, monkeypatch):
+def test_forked_and_spawned_workers_give_the_same_rows(tmp_path, monkeypatch, forking):
     write_base(tmp_path)
     path = write_sweep(tmp_path, {"limits.velocity_scale": [1.0, 0.7]})
-    monkeypatch.delenv("PLANNER_NO_FORK", raising=False)
+    assert runner.start_method() == "fork"
     forked = planner.sweep(path, tmp_path / "forked", workers=2, figure=False)
     monkeypatch.setenv("PLANNER_NO_FORK", "1")
     spawned = planner.sweep(path, tmp_path / "spawned", workers=2, figure=False)
