@@ -1,13 +1,20 @@
 """Running a sweep on any :class:`concurrent.futures.Executor`: validate every case,
 skip the rows an earlier run left, run the rest, write each row as it comes.
 
-With no executor, the cases run on local worker processes that live for the whole sweep
-(started with ``spawn``, so that a worker receives only pickled data, as it would on
-another machine). They are started as soon as the sweep file is read, so that their
-start-up (the interpreter, the planner, scipy and toppra) runs while this process
-validates the cases; one case more than there are workers is submitted at a time, so
-that a worker never waits for this process between two cases; and this process imports
-what it needs for ``sweep.png`` once a core is left spare by the workers. A case that
+With no executor, the cases run on local worker processes that live for the whole sweep.
+They are started as soon as the sweep file is read, so that their start-up runs while
+this process validates the cases: on Linux, in a process that can fork safely (see
+:func:`start_method`), they are forked from it and inherit its interpreter and the
+planner it has imported (half of a spawned worker's start-up CPU); with several
+workers this process imports scipy's parts once before they are forked, while a single
+worker imports them itself, beside the validation; elsewhere they are started with ``spawn``
+(the interpreter, the planner and scipy, each). Either way a worker receives its cases
+only as pickled data, as it would on another machine. One case more than there are
+workers is submitted at a time, so that a worker never waits for this process between
+two cases. ``sweep.png`` is drawn by a child forked at the start
+(:mod:`planner.sweeps.drawer`), which imports matplotlib beside the cases and draws
+the picture at the end; where it cannot fork, this process imports what it needs for the
+picture once a core is left spare by the workers, and draws it at the end. A case that
 kills its worker process is that case's row (``worker_lost``): the pool is started
 again, and the cases that were running beside it are run again one at a time until the
 one that broke it is known.
@@ -19,6 +26,7 @@ import concurrent.futures as cf
 import multiprocessing
 import os
 import shutil
+import sys
 import tempfile
 import time
 from collections import Counter, deque
@@ -28,6 +36,8 @@ from pathlib import Path
 from typing import Any
 
 from planner.errors import InputError, PlannerError
+from planner.sweeps.drawer import Drawer, start_drawer
+from planner.sweeps.drawer import prepare as figure_imports
 from planner.sweeps.progress import Counts
 from planner.sweeps.spec import Sweep, case_error, plain, read_sweep, validate_scenario
 from planner.sweeps.table import (
@@ -144,20 +154,28 @@ def sweep(spec: str | os.PathLike | Sweep, out: str | os.PathLike | None = None,
     """
     started = time.monotonic()
     sw = spec if isinstance(spec, Sweep) else read_sweep(spec, overrides)
-    # the local workers start now: their start-up (interpreter, imports) runs while
-    # this process validates the cases
-    pool = _started_pool(workers) if executor is None and sw.size else None
+    # the child that draws sweep.png is forked first, while this process runs no other
+    # thread (the pool starts one)
+    drawer = start_drawer(sw) if figure and sw.size else None
     try:
-        return _sweep(sw, out, started, pool, executor=executor, workers=workers,
-                      in_flight=in_flight, keep=keep, cases=cases, progress=progress,
-                      figure=figure, task=task)
+        # the local workers start now: their start-up (interpreter, imports) runs while
+        # this process validates the cases
+        pool = _started_pool(workers) if executor is None and sw.size else None
+        try:
+            return _sweep(sw, out, started, pool, executor=executor, workers=workers,
+                          in_flight=in_flight, keep=keep, cases=cases, progress=progress,
+                          figure=figure, task=task, drawer=drawer)
+        finally:
+            if pool is not None:
+                pool.release()
     finally:
-        if pool is not None:
-            pool.release()
+        if drawer is not None:
+            drawer.close()
 
 
 def _sweep(sw: Sweep, out, started: float, pool: _StartedPool | None, *, executor, workers,
-           in_flight, keep, cases, progress, figure, task) -> SweepResult:
+           in_flight, keep, cases, progress, figure, task, drawer: Drawer | None = None
+           ) -> SweepResult:
     problems, values = [], {}
     reading = getattr(progress, "validating", None)
     for case, problem in _validated(sw, sw.iter_cases()):  # one case in memory at a time
@@ -226,9 +244,11 @@ def _sweep(sw: Sweep, out, started: float, pool: _StartedPool | None, *, executo
         progress(counts())
     try:
         if todo:
+            if drawer is not None:
+                drawer.prepare()  # its import, beside the cases
             _run(todo, make_task, finished, report, executor=executor, workers=workers,
                  in_flight=in_flight, task=task, pool=pool,
-                 spare=_figure_imports if figure else None)
+                 spare=figure_imports if figure and drawer is None else None)
     except KeyboardInterrupt:
         write_table(folder, header, rows)
         raise SweepInterrupted(counts(), table) from None
@@ -238,9 +258,13 @@ def _sweep(sw: Sweep, out, started: float, pool: _StartedPool | None, *, executo
     result = SweepResult(sweep=sw, folder=folder, table=table, rows=parsed, ran=ran,
                          resumed=resumed)
     if figure and parsed:
-        from planner.sweeps.figure import write_figure
+        if drawer is not None:
+            drawer.draw(parsed, folder / FIGURE).wait()  # the child's failure is raised
+            result.figure = folder / FIGURE
+        else:
+            from planner.sweeps.figure import write_figure
 
-        result.figure = write_figure(sw, parsed, folder / FIGURE)
+            result.figure = write_figure(sw, parsed, folder / FIGURE)
     result.elapsed = time.monotonic() - started
     return result
 
@@ -380,9 +404,26 @@ def _lost(i: int, exc: BaseException | None) -> CaseOutcome:
 
 
 def _local_pool(workers: int) -> cf.ProcessPoolExecutor:
+    method = start_method()
+    if method == "fork" and workers > 1:
+        # scipy's parts once here, for every worker forked after (each would import them
+        # beside the others); a single worker imports them itself while this process
+        # validates the cases
+        from planner._scipy import import_scipy
+
+        import_scipy()
     return cf.ProcessPoolExecutor(max_workers=workers,
-                                  mp_context=multiprocessing.get_context("spawn"),
+                                  mp_context=multiprocessing.get_context(method),
                                   initializer=ignore_interrupts)
+
+
+def start_method() -> str:
+    """How local worker processes start: ``fork`` on Linux when this process runs no
+    other thread (see :func:`planner.export.background.can_fork`; ``PLANNER_NO_FORK=1``
+    says no), else ``spawn``. (A pool started again after a lost worker asks again.)"""
+    from planner.export import background
+
+    return "fork" if sys.platform.startswith("linux") and background.can_fork() else "spawn"
 
 
 class _StartedPool:
@@ -410,18 +451,6 @@ class _StartedPool:
 def _started_pool(workers: int | None) -> _StartedPool | None:
     n = workers or default_workers()
     return _StartedPool(n) if n >= 1 else None  # (0: the run says it is wrong)
-
-
-def _figure_imports() -> None:
-    """What drawing ``sweep.png`` imports, so that the end of the sweep does not wait
-    for it."""
-    import importlib
-
-    for name in ("matplotlib.figure", "matplotlib.backends.backend_agg"):
-        try:
-            importlib.import_module(name)
-        except ImportError:  # drawing says so
-            return
 
 
 def _shutdown(pool: cf.Executor, kill: bool = False) -> None:
