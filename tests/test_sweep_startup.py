@@ -92,8 +92,8 @@ def test_a_worker_imports_what_every_case_needs_at_its_start():
     code = ("import sys\n"
             "from planner.sweeps.worker import ignore_interrupts, warm_up\n"
             "ignore_interrupts()\n"
-            "assert {'planner.planning', 'scipy.interpolate', 'scipy.integrate'}"
-            " <= set(sys.modules)\n"
+            "assert 'planner.planning' in sys.modules\n"
+            "assert 'scipy' not in sys.modules  # a plan needs none\n"
             "import os; assert warm_up() == os.getpid()\n")
     run_python(code)
     assert warm_up() > 0
@@ -117,7 +117,7 @@ def test_a_case_whose_files_are_not_kept_computes_no_baseline(tmp_path):
             "                    model_text=Path(case.data['robot']).read_bytes(), keep=keep)\n"
             "row = run_case(task(False)).row\n"
             "assert row['success'], row\n"
-            "assert 'toppra' not in sys.modules\n"
+            "assert 'toppra' not in sys.modules and 'scipy' not in sys.modules\n"
             "from planner import caches\n"
             "caches.clear('collocation.solutions')  # solved from its guess again\n"
             "kept = run_case(task(True))\n"

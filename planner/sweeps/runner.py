@@ -5,13 +5,12 @@ With no executor, the cases run on local worker processes that live for the whol
 They are started as soon as the sweep file is read, so that their start-up runs while
 this process validates the cases: on Linux, in a process that can fork safely (see
 :func:`start_method`), they are forked from it and inherit its interpreter and the
-planner it has imported (half of a spawned worker's start-up CPU); with several
-workers this process imports scipy's parts once before they are forked, while a single
-worker imports them itself, beside the validation; elsewhere they are started with ``spawn``
-(the interpreter, the planner and scipy, each). Either way a worker receives its cases
-only as pickled data, as it would on another machine. One case more than there are
-workers is submitted at a time, so that a worker never waits for this process between
-two cases. ``sweep.png`` is drawn by a child forked at the start
+planner it has imported (half of a spawned worker's start-up CPU); elsewhere they are
+started with ``spawn`` (the interpreter and the planner, each; a case needs no scipy
+unless it retimes or keeps its files, whose TOPPRA baseline imports it). Either way a
+worker receives its cases only as pickled data, as it would on another machine. One
+case more than there are workers is submitted at a time, so that a worker never waits
+for this process between two cases. ``sweep.png`` is drawn by a child forked at the start
 (:mod:`planner.sweeps.drawer`), which imports matplotlib beside the cases and draws
 the picture at the end; where it cannot fork, this process imports what it needs for the
 picture once a core is left spare by the workers, and draws it at the end. A case that
@@ -405,13 +404,6 @@ def _lost(i: int, exc: BaseException | None) -> CaseOutcome:
 
 def _local_pool(workers: int) -> cf.ProcessPoolExecutor:
     method = start_method()
-    if method == "fork" and workers > 1:
-        # scipy's parts once here, for every worker forked after (each would import them
-        # beside the others); a single worker imports them itself while this process
-        # validates the cases
-        from planner._scipy import import_scipy
-
-        import_scipy()
     return cf.ProcessPoolExecutor(max_workers=workers,
                                   mp_context=multiprocessing.get_context(method),
                                   initializer=ignore_interrupts)

@@ -228,13 +228,10 @@ def ignore_interrupts() -> None:
     # the pool's shutdown waits for its workers to exit: an exit without the
     # collector's pass over everything the cases built
     skip_collection_at_exit()
-    # import once, before the first case, what every case needs: the planner and
-    # scipy's parts (the trajectory's interpolant, the verification); toppra comes
-    # with the first case that retimes or keeps its files (the baseline)
+    # import once, before the first case, what every case needs: the planner (a plan
+    # needs no scipy; toppra and scipy come with the first case that retimes or keeps
+    # its files, for the baseline)
     import planner.planning  # noqa: F401
-    from planner._scipy import import_scipy
-
-    import_scipy()
 
 
 def warm_up() -> int:
