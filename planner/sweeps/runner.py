@@ -11,8 +11,9 @@ unless it retimes or keeps its files, whose TOPPRA baseline imports it). Either 
 worker receives its cases only as pickled data, as it would on another machine. One
 case more than there are workers is submitted at a time, so that a worker never waits
 for this process between two cases. ``sweep.png`` is drawn by a child forked at the start
-(:mod:`planner.sweeps.drawer`), which imports matplotlib beside the cases and draws
-the picture at the end; where it cannot fork, this process imports what it needs for the
+(:mod:`planner.sweeps.drawer`), which imports matplotlib beside the cases (at once when
+the workers leave a core free, else once one is left spare) and draws the picture at the
+end; where it cannot fork, this process imports what it needs for the
 picture once a core is left spare by the workers, and draws it at the end. A case that
 kills its worker process is that case's row (``worker_lost``): the pool is started
 again, and the cases that were running beside it are run again one at a time until the
@@ -243,11 +244,16 @@ def _sweep(sw: Sweep, out, started: float, pool: _StartedPool | None, *, executo
         progress(counts())
     try:
         if todo:
-            if drawer is not None:
-                drawer.prepare()  # its import, beside the cases
+            spare = None
+            if drawer is not None and executor is None \
+                    and (workers or default_workers()) < default_workers():
+                drawer.prepare()  # its import, on a core the workers leave free
+            elif drawer is not None:
+                spare = drawer.prepare  # once a core is left spare by the workers
+            elif figure:
+                spare = figure_imports
             _run(todo, make_task, finished, report, executor=executor, workers=workers,
-                 in_flight=in_flight, task=task, pool=pool,
-                 spare=figure_imports if figure and drawer is None else None)
+                 in_flight=in_flight, task=task, pool=pool, spare=spare)
     except KeyboardInterrupt:
         write_table(folder, header, rows)
         raise SweepInterrupted(counts(), table) from None
