@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import pickle
+import signal
 import sys
 import threading
 import traceback
@@ -58,6 +59,31 @@ def pickled_error(exc: BaseException) -> bytes:
             traceback.format_exception_only(type(exc), exc)).strip()))
 
 
+def fork_waiting_child(child: Callable[[int, int], None], *,
+                       default_sigterm: bool = False) -> tuple[int, int, int]:
+    """Fork a child that waits for work from the caller: ``child(job_fd, done_fd)`` runs
+    in it (and must end it with ``os._exit``), reading its work from ``job_fd`` and
+    writing a failure to ``done_fd``; SIGINT is ignored there (the caller handles Ctrl-C)
+    and, with ``default_sigterm``, SIGTERM ends it as in a fresh process. Returns
+    (the child's pid, the caller's end of the job pipe, its end of the done pipe)."""
+    job_r, job_w = os.pipe()
+    done_r, done_w = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: never returns
+        os.close(job_w)
+        os.close(done_r)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        if default_sigterm:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        try:
+            child(job_r, done_w)
+        finally:
+            os._exit(2)  # only reached when ``child`` returns or raises
+    os.close(job_r)
+    os.close(done_w)
+    return pid, job_w, done_r
+
+
 def start(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Job:
     """Run ``fn(*args, **kwargs)`` in a forked child; returns at once with its :class:`Job`.
 
@@ -90,4 +116,4 @@ def start(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Job:
     return Job(pid, read_fd, None)
 
 
-__all__ = ["Job", "can_fork", "pickled_error", "start"]
+__all__ = ["Job", "can_fork", "fork_waiting_child", "pickled_error", "start"]

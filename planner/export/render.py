@@ -21,7 +21,6 @@ from __future__ import annotations
 import importlib
 import os
 import pickle
-import signal
 import types
 from pathlib import Path
 
@@ -71,16 +70,8 @@ def start_renderer(problem: Problem) -> Renderer | None:
     when forking is not possible here."""
     if not background.can_fork():
         return None
-    job_r, job_w = os.pipe()
-    done_r, done_w = os.pipe()
-    pid = os.fork()
-    if pid == 0:  # the child: never returns
-        os.close(job_w)
-        os.close(done_r)
-        signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C
-        _child(problem, job_r, done_w)
-    os.close(job_r)
-    os.close(done_w)
+    pid, job_w, done_r = background.fork_waiting_child(
+        lambda job_fd, done_fd: _child(problem, job_fd, done_fd))
     return Renderer(pid, job_w, done_r)
 
 

@@ -87,17 +87,9 @@ def start_drawer(sweep: Sweep) -> Drawer | None:
     possible here."""
     if not background.can_fork():
         return None
-    job_r, job_w = os.pipe()
-    done_r, done_w = os.pipe()
-    pid = os.fork()
-    if pid == 0:  # the child: never returns
-        os.close(job_w)
-        os.close(done_r)
-        signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)  # and stops the child itself
-        _child(sweep, job_r, done_w)
-    os.close(job_r)
-    os.close(done_w)
+    # SIGTERM at its default: the parent stops the child itself
+    pid, job_w, done_r = background.fork_waiting_child(
+        lambda job_fd, done_fd: _child(sweep, job_fd, done_fd), default_sigterm=True)
     return Drawer(pid, job_w, done_r)
 
 
