@@ -319,5 +319,6 @@ def test_one_way_is_solved_in_full_from_its_guess_and_a_failure_falls_back(monke
     fallback = planner.plan(p)
     monkeypatch.undo()
     assert fallback.success and spent and spent[0] > 0
+    assert any("the solve in full from the guess failed" in n for n in fallback.notes)
     assert fallback.duration == pytest.approx(two.duration, rel=1e-9)
     assert fallback.iterations == spent[0] + two.iterations

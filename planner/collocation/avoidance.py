@@ -24,10 +24,10 @@ Obstacles that every guess keeps far from the links (:func:`far_obstacles`) are 
 of the NLP; their rows are evaluated on every solution and an obstacle whose rows fall
 short is taken in (:class:`~planner.collocation.method.CollocationSolve`, ``left_out``).
 Of the obstacles kept, the clearance rows far from active at a solve's start are left
-out in the same way (``screen``, :func:`screened`): the points-only solve from a path
-search's guess leaves out each link shape-obstacle and self pair whose rows all are
-(the motion's timing shifts along the path), the full solve from the points-only
-solution each such row.
+out in the same way (``screen``, :func:`screened`): a solve from a path search's guess
+(in full, or at the points only) leaves out each link shape-obstacle and self pair
+whose rows all are (the motion's timing shifts along the path), the full solve from the
+points-only solution each such row.
 """
 
 from __future__ import annotations
@@ -272,23 +272,19 @@ def solve_avoiding(problem: Problem, *,
                           problem=problem, method="collocation",
                           notes=["no collision-free initial path"])
     far = far_obstacles(problem, motions) if method is CollocationSolve else ()
-    if method is CollocationSolve and (len(ways) == 1 or ways[1][0] > ways[0][0] * (
-            1.0 + GUESS_GAP)):  # one way to solve: in full, from its guess
+    direct = None
+    if method is CollocationSolve and (len(ways) == 1 or _much_slower(ways[1][0], ways)):
         direct = _solve_in_full(problem, progress, motions[0], far, len(ways))
         if direct.success:
             return direct
-        first_try = direct.iterations
-    else:
-        first_try = 0
     options = problem.collocation
     points_only = dataclasses.replace(problem, collocation=dataclasses.replace(
         options, clearance_between_points=False)) if options.clearance_between_points \
         else problem
     ranked = []  # (objective or inf, k, the points-only solve)
-    spent = first_try
+    spent = 0 if direct is None else direct.iterations
     for k, (estimate, motion) in enumerate(ways):
-        if any(np.isfinite(r[0]) for r in ranked) \
-                and estimate > ways[0][0] * (1.0 + GUESS_GAP):
+        if any(np.isfinite(r[0]) for r in ranked) and _much_slower(estimate, ways):
             break  # a way its travels say is much slower (and every one after it)
         watch = progress if k == 0 else _capped(progress, ALTERNATIVE_ITERATIONS)
         first = method(points_only, progress=watch, motion=motion, **left(far),
@@ -337,6 +333,9 @@ def solve_avoiding(problem: Problem, *,
             + ("" if solved == len(motions) else
                f"; {len(motions) - solved} not solved, their travels needing more than "
                f"{100 * GUESS_GAP:g} % longer than the quickest way's"))
+    if direct is not None:
+        chosen.notes.append(f"avoidance: the solve in full from the guess failed "
+                            f"({direct.status}); solved as below instead")
     if far:
         chosen.notes.append(_far_note(far, problem))
     if len(tried) > 1:
@@ -367,6 +366,12 @@ def _solve_in_full(problem: Problem, progress: Callable[[dict], None] | None,
     if far:
         result.notes.append(_far_note(far, problem))
     return result
+
+
+def _much_slower(estimate: float, ways: list) -> bool:
+    """Whether a way whose guess needs ``estimate`` [s] needs more than GUESS_GAP longer
+    than the quickest of ``ways`` (:func:`ranked_guesses`' order)."""
+    return estimate > ways[0][0] * (1.0 + GUESS_GAP)
 
 
 def _far_note(far: tuple[int, ...], problem: Problem) -> str:
