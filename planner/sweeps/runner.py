@@ -244,14 +244,13 @@ def _sweep(sw: Sweep, out, started: float, pool: _StartedPool | None, *, executo
         progress(counts())
     try:
         if todo:
-            spare = None
+            # the picture's imports: once a core is left spare by the workers, or at
+            # once when they leave one free (prepare acts once)
+            spare = drawer.prepare if drawer is not None else \
+                figure_imports if figure else None
             if drawer is not None and executor is None \
                     and (workers or default_workers()) < default_workers():
-                drawer.prepare()  # its import, on a core the workers leave free
-            elif drawer is not None:
-                spare = drawer.prepare  # once a core is left spare by the workers
-            elif figure:
-                spare = figure_imports
+                drawer.prepare()
             _run(todo, make_task, finished, report, executor=executor, workers=workers,
                  in_flight=in_flight, task=task, pool=pool, spare=spare)
     except KeyboardInterrupt:
