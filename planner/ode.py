@@ -9,9 +9,11 @@ rule's error expands in even powers of H / n, extrapolating the results to n = i
 (Aitken–Neville, in (H / n)^2) gives order 2k from k of them. The step is accepted at
 the first column whose change from the previous column is within the tolerance in every
 component (a max norm: no component's error hides behind the others); otherwise more
-substeps are tried, and past the last column the step is shortened. At tight tolerances
-on a smooth problem this takes fewer evaluations than an embedded Runge–Kutta pair of
-order 8, and it needs no table of coefficients.
+substeps are tried, and past the last column the step is shortened. On the
+verification's problem (smooth, over one mesh interval at a time) one step usually
+suffices: the reference plan takes 31 evaluations of the dynamics, against 50 for an
+embedded Runge–Kutta pair of order 8 (DOP853) at the same tolerances; over many periods
+of an oscillation it takes more than such a pair. It needs no table of coefficients.
 """
 
 from __future__ import annotations
